@@ -1,0 +1,12 @@
+foreach(app caldera caldera-point)
+  add_executable(${app} ${app}.cpp)
+  target_link_libraries(${app} PRIVATE caldera)
+endforeach()
+
+# Benchmarks print numbers; they are not tests.
+file(GLOB BENCHMARKS CONFIGURE_DEPENDS bench/*.cpp)
+foreach(src ${BENCHMARKS})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE caldera)
+endforeach()

@@ -1,0 +1,20 @@
+// Two kinds of failure. InputError: the user's input is wrong (exit code 2, nothing written).
+// NumericalError: the run went bad (NaN, a solver that did not converge); it stops with a diagnostic.
+#pragma once
+#include <stdexcept>
+#include <string>
+
+namespace caldera {
+
+struct InputError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+struct NumericalError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+// Exit codes of the command-line tools (documented in README.md).
+enum ExitCode : int { kExitOk = 0, kExitFailure = 1, kExitBadInput = 2, kExitNumerical = 3 };
+
+}  // namespace caldera

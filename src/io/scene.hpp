@@ -1,0 +1,138 @@
+// The resolved scene: what a YAML scene file says, validated, with every default filled in.
+// Dimension-free (vectors have `dimension` entries) so that one parser serves 2D and 3D.
+#pragma once
+#include <array>
+#include <map>
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+namespace caldera {
+
+using Vector = std::vector<double>;  // `dimension` entries
+
+// Effects a scene can call for. Only listed effects run, allocate fields or create solver objects.
+enum class Effect {
+  Mechanics,         // P2G/G2P of momentum, grid velocity update, advection, elastic stress
+  Gravity,           // body force on the grid
+  Plasticity,        // Drucker-Prager return mapping for sand materials
+  Heat,              // implicit heat conduction
+  PhaseChange,       // melting/freezing with latent heat
+  ThermalExpansion,  // F = F_E F_theta
+  PlasticHeating,    // dissipated elastic energy becomes heat
+};
+const char* effectName(Effect e);
+const std::vector<std::string>& effectNames();  // allowed values, in the order above
+
+enum class KernelOrder { Linear = 1, Quadratic = 2, Cubic = 3 };
+
+struct Table {  // piecewise-linear function of temperature, clamped outside the range
+  std::vector<double> temperature, value;
+};
+
+struct MaterialSpec {
+  std::string name;
+  std::string model;  // fixed_corotated | neo_hookean | stvk_hencky | quartic | unilateral_quartic
+  double density = 0;  // kg/m^3
+  double mu = 0, lambda = 0;  // Lame parameters (or from youngs_modulus/poisson_ratio)
+  // Drucker-Prager (sand models): friction angle in degrees, or alpha given directly.
+  std::optional<double> friction_angle_deg, alpha;
+  // Heat
+  double specific_heat = 0;  // J/(kg K)
+  double conductivity = 0;   // W/(m K)
+  // Couplings (section 3 of the spec); present only when the scene gives them.
+  std::optional<double> expansion_coefficient;  // beta, 1/K
+  std::optional<double> reference_temperature;  // theta_ref, K
+  std::optional<double> taylor_quinney;         // chi
+  std::optional<double> melting_temperature, latent_heat;  // K, J/kg
+  double melted_mu_factor = 1e-3;  // how much softer the melted phase is
+  std::map<std::string, Table> tables;  // "mu", "lambda", "friction_angle_deg", "conductivity", "specific_heat"
+  int line = 0;  // where it was defined, for later error messages
+};
+
+struct BodySpec {
+  std::string shape;  // box | sphere | file
+  Vector lower, upper;     // box
+  Vector center;           // sphere
+  double radius = 0;       // sphere
+  std::string path;        // file: CSV with header, columns x,y[,z][,vx,vy[,vz]][,temperature][,mass,volume]
+  std::string material;    // name of a MaterialSpec
+  int material_index = 0;  // resolved index into Scene::materials
+  int particles_per_cell = 0;  // per cell (a power of the dimension is placed on a lattice), default 2^D
+  bool jitter = false;         // random offsets inside the lattice cell (seeded, reproducible)
+  Vector velocity;             // initial, default zero
+  double temperature = 0;      // initial, K (heat)
+  int line = 0;
+};
+
+enum class WallType { Sticky, Slip, Separating };
+
+struct WallSpec {
+  WallType type = WallType::Separating;
+  double friction = 0;        // Coulomb coefficient for slip/separating
+  // Heat boundary condition on this wall: insulated (default), prescribed temperature or flux.
+  std::optional<double> temperature;  // K
+  std::optional<double> heat_flux;    // W/m^2 into the body
+};
+
+struct HeatSourceSpec {  // volumetric source on particles inside a box
+  Vector lower, upper;
+  double power_density = 0;  // W/m^3
+};
+
+struct FixedTemperatureRegion {  // particles inside the box are held at a temperature
+  Vector lower, upper;
+  double temperature = 0;
+};
+
+struct HeatSpec {
+  std::string integrator = "backward_euler";  // backward_euler | bdf2 | crank_nicolson
+  std::string transfer = "flip";              // pic | flip | blend
+  double flip_blend = 1.0;                    // 1 = pure FLIP, 0 = pure PIC (for "blend")
+  std::string operator_type = "assembled";    // assembled | matrix_free
+  double dt = 0;                              // heat-only scenes: fixed time step (0 = from time.dt_max)
+  std::vector<HeatSourceSpec> sources;
+  std::vector<FixedTemperatureRegion> fixed;
+};
+
+struct Scene {
+  std::string file;  // path it came from
+  int dimension = 2;
+  Vector lower, upper;
+  double dx = 0;
+  int block_size = 4;  // grid nodes per block edge
+  KernelOrder kernel = KernelOrder::Quadratic;
+  // time
+  double end_time = 0;
+  int frames = 1;
+  double cfl = 0.4;
+  double dt_max = 1e-3;
+  double dt_min = 1e-12;  // below this the run stops (numerical trouble)
+  Vector gravity;         // default (0, -9.81[, 0])
+  std::set<Effect> effects;
+  std::vector<MaterialSpec> materials;
+  std::vector<BodySpec> bodies;
+  std::array<WallSpec, 6> walls;  // x_lower, x_upper, y_lower, y_upper, z_lower, z_upper
+  int boundary_cells = 2;         // nodes this close to a wall get the wall condition
+  HeatSpec heat;
+  // output
+  std::string output_directory = "output";
+  bool write_output = true;
+  int checkpoint_every_frames = 0;  // 0 = no periodic checkpoints
+  // parallel
+  std::string partitioner = "sfc";    // sfc | metis
+  double rebalance_threshold = 1.10;  // max/mean step cost that triggers a repartition
+  unsigned seed = 1;
+
+  bool has(Effect e) const { return effects.count(e) > 0; }
+};
+
+// Reads and validates a scene. Throws InputError("file:line: key: what is wrong; allowed: ...").
+Scene loadScene(const std::string& path);
+// Same, from text (tests); `name` is used in messages.
+Scene parseScene(const std::string& yaml, const std::string& name);
+// A human-readable dump of the resolved scene (caldera check).
+std::string describe(const Scene& scene);
+
+}  // namespace caldera

@@ -1,0 +1,47 @@
+# Every test file is its own executable, registered by the folder it lives in:
+#   unit/      1 rank, label unit        (also run under ASan/UBSan in CI)
+#   physics/   1 rank, label physics     (analytic and validation cases)
+#   mpi/       2 ranks, label mpi        (1-rank vs 2-rank agreement inside one run)
+#   stability/ 1 and 2 ranks, label stability
+find_package(GTest REQUIRED)
+add_library(caldera_test_main STATIC test_main.cpp)
+target_link_libraries(caldera_test_main PUBLIC caldera GTest::gtest)
+target_compile_definitions(caldera_test_main PUBLIC CALDERA_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  CALDERA_BINARY_DIR="${PROJECT_BINARY_DIR}")
+
+set(MPIEXEC_ENV OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+    OMPI_MCA_rmaps_base_oversubscribe=1 OMP_NUM_THREADS=1)
+
+function(caldera_add_tests folder label ranks timeout)
+  file(GLOB sources CONFIGURE_DEPENDS ${folder}/*.cpp)
+  foreach(src ${sources})
+    get_filename_component(stem ${src} NAME_WE)
+    set(exe ${folder}_${stem})
+    if(NOT TARGET ${exe})
+      add_executable(${exe} ${src})
+      target_link_libraries(${exe} PRIVATE caldera_test_main)
+    endif()
+    foreach(n ${ranks})
+      set(name ${folder}/${stem}/np${n})
+      add_test(NAME ${name} COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} ${n}
+               ${MPIEXEC_PREFLAGS} $<TARGET_FILE:${exe}> ${MPIEXEC_POSTFLAGS}
+               WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+      set_tests_properties(${name} PROPERTIES LABELS "${label}" TIMEOUT ${timeout}
+                           ENVIRONMENT "${MPIEXEC_ENV}" PROCESSORS ${n})
+    endforeach()
+  endforeach()
+endfunction()
+
+caldera_add_tests(unit unit 1 120)
+caldera_add_tests(physics physics 1 600)
+caldera_add_tests(mpi mpi 2 300)
+caldera_add_tests(stability stability "1;2" 600)
+
+# Scripted tests (shell): malformed scenes, kill during checkpoint, SIGTERM.
+file(GLOB scripts CONFIGURE_DEPENDS scripted/*.sh)
+foreach(script ${scripts})
+  get_filename_component(stem ${script} NAME_WE)
+  add_test(NAME scripted/${stem} COMMAND bash ${script} $<TARGET_FILE:caldera> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(scripted/${stem} PROPERTIES LABELS "scripted" TIMEOUT 300
+                       ENVIRONMENT "${MPIEXEC_ENV}")
+endforeach()
