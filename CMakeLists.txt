@@ -36,10 +36,11 @@ if(CALDERA_SANITIZE)
 endif()
 
 file(GLOB_RECURSE CALDERA_SOURCES CONFIGURE_DEPENDS src/*.cpp)
-add_library(caldera STATIC ${CALDERA_SOURCES})
-target_include_directories(caldera PUBLIC src ${METIS_INCLUDE_DIR} ${HDF5_C_INCLUDE_DIRS})
-target_compile_definitions(caldera PUBLIC ${HDF5_C_DEFINITIONS})
-target_link_libraries(caldera PUBLIC PkgConfig::PETSC MPI::MPI_CXX Eigen3::Eigen
+add_library(caldera_lib STATIC ${CALDERA_SOURCES})
+set_target_properties(caldera_lib PROPERTIES OUTPUT_NAME caldera)
+target_include_directories(caldera_lib PUBLIC src ${METIS_INCLUDE_DIR} ${HDF5_C_INCLUDE_DIRS})
+target_compile_definitions(caldera_lib PUBLIC ${HDF5_C_DEFINITIONS})
+target_link_libraries(caldera_lib PUBLIC PkgConfig::PETSC MPI::MPI_CXX Eigen3::Eigen
   ${HDF5_C_LIBRARIES} yaml-cpp nlohmann_json::nlohmann_json ${METIS_LIBRARY})
 
 add_subdirectory(apps)

@@ -5,7 +5,7 @@
 #   stability/ 1 and 2 ranks, label stability
 find_package(GTest REQUIRED)
 add_library(caldera_test_main STATIC test_main.cpp)
-target_link_libraries(caldera_test_main PUBLIC caldera GTest::gtest)
+target_link_libraries(caldera_test_main PUBLIC caldera_lib GTest::gtest)
 target_compile_definitions(caldera_test_main PUBLIC CALDERA_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   CALDERA_BINARY_DIR="${PROJECT_BINARY_DIR}")
 

@@ -1,0 +1,92 @@
+// caldera: run, check or restart a scene.
+//   caldera run scene.yaml [PETSc options]      run it (e.g. -heat_pc_type gamg -log_view)
+//   caldera check scene.yaml                    validate; print the resolved scene and a memory estimate
+// Exit codes: 0 ok, 1 failure, 2 bad input (nothing written), 3 numerical trouble.
+#include "core/error.hpp"
+#include "io/scene.hpp"
+#include "sim/simulation.hpp"
+
+#include <petscsys.h>
+
+#include <cmath>
+#include <cstring>
+#include <iomanip>
+#include <iostream>
+
+using namespace caldera;
+
+namespace {
+
+const char* kUsage =
+    "usage: caldera run <scene.yaml> [PETSc options]\n"
+    "       caldera check <scene.yaml>\n";
+
+// Particle count and memory, estimated from the scene alone (no allocation).
+void printEstimate(const Scene& s) {
+  double particles = 0;
+  for (const auto& b : s.bodies) {
+    double cells = 1;
+    for (int a = 0; a < s.dimension; ++a) {
+      const double extent = b.shape == "sphere" ? 2 * b.radius : b.shape == "box" ? b.upper[a] - b.lower[a] : 0;
+      cells *= extent / s.dx;
+    }
+    if (b.shape == "sphere") cells *= s.dimension == 2 ? M_PI / 4 : M_PI / 6;
+    const int perAxis = std::max(1, static_cast<int>(std::lround(std::pow(b.particles_per_cell, 1.0 / s.dimension))));
+    particles += cells * std::pow(perAxis, s.dimension);
+  }
+  const int D = s.dimension;
+  int doubles = 1 + 1 + 1 + 1 + 2 * D;  // id, material, mass, volume0, position, velocity
+  if (s.has(Effect::Mechanics)) doubles += 3 * D * D;
+  if (s.has(Effect::Plasticity)) doubles += 2;
+  if (s.has(Effect::Heat)) doubles += 1;
+  std::cout << "particles (estimate): " << std::llround(particles) << "\n"
+            << "memory (estimate): " << doubles * 8 << " bytes per particle, "
+            << std::setprecision(3) << particles * doubles * 8 / 1048576.0 << " MiB of particle state\n";
+}
+
+template <int D>
+int runScene(const Scene& scene) {
+  Simulation<D> sim(PETSC_COMM_WORLD, scene);
+  sim.run(std::cout);
+  return kExitOk;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 3 || (std::strcmp(argv[1], "run") && std::strcmp(argv[1], "check"))) {
+    std::cerr << kUsage;
+    return kExitBadInput;
+  }
+  const std::string command = argv[1], path = argv[2];
+  // PETSc sees the arguments after the scene file (its options), plus PETSC_OPTIONS.
+  argv[2] = argv[0];
+  int petscArgc = argc - 2;
+  char** petscArgv = argv + 2;
+  PetscCall(PetscInitialize(&petscArgc, &petscArgv, nullptr, nullptr));
+  int rank;
+  MPI_Comm_rank(PETSC_COMM_WORLD, &rank);
+  int code = kExitOk;
+  try {
+    const Scene scene = loadScene(path);  // every rank validates; nothing is written on error
+    if (command == "check") {
+      if (rank == 0) {
+        std::cout << describe(scene);
+        printEstimate(scene);
+      }
+    } else {
+      code = scene.dimension == 2 ? runScene<2>(scene) : runScene<3>(scene);
+    }
+  } catch (const InputError& e) {
+    if (rank == 0) std::cerr << "caldera: error: " << e.what() << "\n";
+    code = kExitBadInput;
+  } catch (const NumericalError& e) {
+    if (rank == 0) std::cerr << "caldera: numerical failure: " << e.what() << "\n";
+    code = kExitNumerical;
+  } catch (const std::exception& e) {
+    std::cerr << "caldera: [rank " << rank << "] " << e.what() << "\n";
+    code = kExitFailure;
+  }
+  PetscCall(PetscFinalize());
+  return code;
+}

@@ -1,0 +1,43 @@
+// The heat effect (spec section 1): implicit conduction on the MLS-MPM grid, solved with PETSc.
+// One advance() is a whole heat step on the current particle positions: P2G of thermal mass and
+// energy, halo sum, assembly of M/dt + H (or its matrix-free action), KSP solve, halo copy, G2P of
+// temperature. Mat, Vec and KSP are created once and reused; the pattern is reused while it holds.
+#pragma once
+#include "grid/block_grid.hpp"
+#include "io/scene.hpp"
+#include "particles/particles.hpp"
+
+#include <memory>
+
+namespace caldera {
+
+struct HeatStepReport {
+  int iterations = 0;        // KSP iterations of this step
+  double residual = 0;       // final residual norm
+  int unknowns = 0;          // global number of nodes with M_i > 0
+  bool reassembled = false;  // false when the matrix (and preconditioner) were reused
+  double assemble_seconds = 0, setup_seconds = 0, solve_seconds = 0;
+};
+
+template <int D>
+class HeatConduction {
+ public:
+  // `temperature` is the particle field holding theta_p (K), already seeded. `kernelOrder` is the
+  // B-spline order the grid was activated with. Options prefix: "heat_".
+  HeatConduction(MPI_Comm comm, const Scene& scene, Particles<D>& particles, FieldId temperature);
+  ~HeatConduction();
+
+  // Advances the particle temperatures by dt. `moved` tells whether particles moved since the last
+  // call (a heat-only scene passes false after the first step, so the matrix is assembled once).
+  // Throws NumericalError naming the KSP reason, the step and the residual history if the solve fails.
+  HeatStepReport advance(const BlockGrid<D>& grid, double dt, long step, bool moved);
+
+  // Total thermal energy sum_p m_p c_p theta_p over all ranks.
+  double thermalEnergy() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace caldera

@@ -1,0 +1,18 @@
+// Initial particles of a scene's bodies. Points are placed on a lattice of `per axis` points per
+// grid cell (optionally jittered with a counter-based random number, so the result does not depend
+// on the rank count); rank r keeps the points whose global index falls in its share, and the
+// Simulation then migrates them to their owners. Particles files are read by every rank the same way.
+#pragma once
+#include "io/scene.hpp"
+#include "particles/particles.hpp"
+
+#include <mpi.h>
+
+namespace caldera {
+
+// Adds this rank's share of every body's particles: id, material, mass, volume0, position,
+// velocity, and the initial temperature when `temperature` is a valid field id.
+template <int D>
+void seedBodies(MPI_Comm comm, const Scene& scene, Particles<D>& particles, FieldId temperature);
+
+}  // namespace caldera

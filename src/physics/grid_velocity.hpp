@@ -1,0 +1,50 @@
+// Grid update of the explicit step: v_i = (m v)_i / m_i + dt g, then the wall conditions.
+#pragma once
+#include "grid/block_grid.hpp"
+#include "io/scene.hpp"
+
+namespace caldera {
+
+// Applies a wall condition to a node velocity; n is the inward normal of the wall.
+template <int D>
+inline void applyWall(const WallSpec& wall, const Vec<D>& n, Eigen::Ref<Vec<D>> v) {
+  if (wall.type == WallType::Sticky) {
+    v.setZero();
+    return;
+  }
+  const double vn = v.dot(n);
+  if (wall.type == WallType::Separating && vn >= 0) return;  // leaving the wall: free
+  v -= vn * n;                                               // no penetration
+  if (wall.friction > 0 && vn < 0) {                          // Coulomb: tangential loss <= mu |v_n|
+    const double vt = v.norm();
+    v *= vt > -wall.friction * vn ? 1 + wall.friction * vn / vt : 0.0;
+  }
+}
+
+template <int D>
+void updateGridVelocity(const BlockGrid<D>& grid, const Scene& scene, const Vec<D>& gravity, double dt,
+                        double* nodes) {
+  constexpr int K = D + 1;
+  const auto& lat = grid.lattice();
+  const int layer = scene.boundary_cells, NB = grid.nodesPerBlock();
+  for (int b = 0; b < grid.ownedBlocks(); ++b) {
+    const IVec<D> bc = BlockLattice<D>::coords(grid.blockKey(b));
+    bool nearWall = false;  // only blocks at the domain edge need the wall tests
+    for (int a = 0; a < D; ++a)
+      nearWall |= bc[a] * lat.B < layer || (bc[a] + 1) * lat.B - 1 > lat.nodes[a] - 1 - layer;
+    for (int j = 0; j < NB; ++j) {
+      double* n = nodes + (static_cast<std::size_t>(b) * NB + j) * K;
+      if (n[0] <= 0) continue;
+      Eigen::Map<Vec<D>> v(n + 1);
+      v = v / n[0] + dt * gravity;
+      if (!nearWall) continue;
+      const IVec<D> c = lat.node(bc, j);
+      for (int a = 0; a < D; ++a) {
+        if (c[a] < layer) applyWall<D>(scene.walls[2 * a], Vec<D>::Unit(a), v);
+        if (c[a] > lat.nodes[a] - 1 - layer) applyWall<D>(scene.walls[2 * a + 1], -Vec<D>::Unit(a), v);
+      }
+    }
+  }
+}
+
+}  // namespace caldera

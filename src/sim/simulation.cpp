@@ -1,0 +1,356 @@
+#include "sim/simulation.hpp"
+
+#include "core/error.hpp"
+#include "io/output.hpp"
+#include "material/elasticity.hpp"
+#include "material/return_mapping.hpp"
+#include "parallel/migration.hpp"
+#include "particles/seeding.hpp"
+#include "physics/grid_velocity.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <iomanip>
+#include <numeric>
+#include <ostream>
+#include <sstream>
+
+namespace caldera {
+namespace {
+
+template <int D> Vec<D> toVec(const Vector& v) {
+  Vec<D> out = Vec<D>::Zero();
+  for (int a = 0; a < D && a < static_cast<int>(v.size()); ++a) out[a] = v[a];
+  return out;
+}
+
+int commSize(MPI_Comm comm) {
+  int size;
+  CALDERA_MPI(MPI_Comm_size(comm, &size));
+  return size;
+}
+
+constexpr int kSortEvery = 16;  // steps between sorts of the particles by block (cache locality)
+
+}  // namespace
+
+template <int D>
+Simulation<D>::Simulation(MPI_Comm comm, const Scene& scene)
+    : comm_(comm),
+      size_(commSize(comm)),
+      scene_(scene),
+      materials_(resolveMaterials(scene)),
+      lattice_(toVec<D>(scene.lower), toVec<D>(scene.upper), scene.dx, scene.block_size),
+      partition_(size_),
+      grid_(comm, lattice_) {
+  CALDERA_MPI(MPI_Comm_rank(comm, &rank_));
+  if (scene.dimension != D) throw InputError(scene.file + ": scene is " + std::to_string(scene.dimension) + "D");
+  if (scene.has(Effect::Gravity)) gravity_ = toVec<D>(scene.gravity);
+
+  // Fields of the enabled effects only.
+  if (scene.has(Effect::Mechanics)) {
+    mechanics_ = MomentumFields<D>{P_.add("F", D * D, FieldKind::Real, "1"),
+                                   P_.add("C", D * D, FieldKind::Real, "1/s"),
+                                   P_.add("stress", D * D, FieldKind::Real, "Pa")};
+    bool sand = false;
+    for (const auto& m : materials_) sand |= m.yield.has_value();
+    if (sand) {
+      plasticStrain_ = P_.add("plastic_strain", 1, FieldKind::Real, "1");
+      returnCase_ = P_.add("return_case", 1, FieldKind::Integer, "1");
+    }
+  }
+  if (scene.has(Effect::Heat)) temperature_ = P_.add("temperature", 1, FieldKind::Real, "K");
+
+  seedBodies<D>(comm, scene, P_, temperature_);
+  if (mechanics_) {
+    Mat<D>* F = P_.template as<Mat<D>>(mechanics_->F);
+    for (std::size_t p = 0; p < P_.size(); ++p) F[p].setIdentity();
+  }
+
+  // Initial partition: the space-filling curve over the blocks holding particles, weighted by count.
+  {
+    std::unordered_map<BlockKey, double> weight;
+    const Vec<D>* x = P_.template as<Vec<D>>(P_.x);
+    for (std::size_t p = 0; p < P_.size(); ++p) weight[grid_.blockOf(grid_.baseNode(x[p], kernelWidth()))] += 1;
+    std::vector<std::pair<BlockKey, double>> local(weight.begin(), weight.end());
+    partition_ = Partition::spaceFillingCurve(Partition::gather(comm, local), size_);
+  }
+  distribute();
+  sortParticles();
+  activateGrid();
+
+  if (temperature_ >= 0) heat_ = std::make_unique<HeatConduction<D>>(comm, scene_, P_, temperature_);
+  if (mechanics_) updateStress();
+  if (scene.write_output) writer_ = std::make_unique<FrameWriter<D>>(comm, scene.output_directory);
+}
+
+template <int D>
+Simulation<D>::~Simulation() = default;
+
+template <int D>
+int Simulation<D>::ownerOf(const Vec<D>& x) const {
+  return partition_.owner(grid_.blockOf(grid_.baseNode(x, kernelWidth())));
+}
+
+template <int D>
+void Simulation<D>::distribute() {
+  auto t = timers_.scope(Stage::Migration);
+  Vec<D>* x = P_.template as<Vec<D>>(P_.x);
+  // The walls keep particles inside; should one get past them, it is held at the last position
+  // its stencil fits in (and counted: the stability suite asserts that this never happens).
+  const Vec<D> lo = lattice_.lower.array() + lattice_.dx;
+  const Vec<D> hi = toVec<D>(scene_.upper).array() - 1.001 * lattice_.dx;
+  std::vector<int> destination(P_.size());
+  for (std::size_t p = 0; p < P_.size(); ++p) {
+    if ((x[p].array() < lo.array()).any() || (x[p].array() > hi.array()).any()) {
+      x[p] = x[p].cwiseMax(lo).cwiseMin(hi);
+      ++escaped_;
+    }
+    destination[p] = ownerOf(x[p]);
+  }
+  migrated_ += migrate(comm_, P_, destination);
+}
+
+template <int D>
+void Simulation<D>::sortParticles() {
+  const Vec<D>* x = P_.template as<Vec<D>>(P_.x);
+  std::vector<BlockKey> key(P_.size());
+  for (std::size_t p = 0; p < P_.size(); ++p) key[p] = grid_.blockOf(grid_.baseNode(x[p], kernelWidth()));
+  std::vector<std::size_t> order(P_.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return key[a] < key[b]; });
+  P_.permute(order);
+}
+
+template <int D>
+void Simulation<D>::activateGrid() {
+  auto t = timers_.scope(Stage::Activate);
+  grid_.activate(P_.template as<Vec<D>>(P_.x), P_.size(), kernelWidth(), partition_);
+}
+
+template <int D>
+double Simulation<D>::stableTimeStep() const {
+  if (!mechanics_) return scene_.heat.dt > 0 ? scene_.heat.dt : scene_.dt_max;
+  const Vec<D>* v = P_.template as<Vec<D>>(P_.v);
+  double vmax = 0;
+  for (std::size_t p = 0; p < P_.size(); ++p) vmax = std::max(vmax, v[p].squaredNorm());
+  double speed = std::sqrt(vmax) + maxWaveSpeed_, global = 0;
+  if (!std::isfinite(speed)) speed = HUGE_VAL;  // NaN becomes infinity so the reduction sees it
+  CALDERA_MPI(MPI_Allreduce(&speed, &global, 1, MPI_DOUBLE, MPI_MAX, comm_));
+  if (!std::isfinite(global))
+    throw NumericalError("step " + std::to_string(step_) + ", t = " + std::to_string(time_) +
+                         ": a particle velocity or wave speed is not finite");
+  return std::min(scene_.dt_max, global > 0 ? scene_.cfl * scene_.dx / global : scene_.dt_max);
+}
+
+template <int D>
+void Simulation<D>::step(double dt) {
+  const bool moving = mechanics_.has_value();
+  if (moving && step_ % kSortEvery == 0) sortParticles();
+  if (moving) activateGrid();  // static particles keep the grid of the first step
+
+  withKernel(static_cast<int>(scene_.kernel), [&](auto kernel) {
+    using Kernel = decltype(kernel);
+    if (mechanics_) {
+      momentum_.assign(grid_.localNodes() * (D + 1), 0.0);
+      {
+        auto t = timers_.scope(Stage::P2G);
+        transferMomentumToGrid<D, Kernel>(grid_, P_, *mechanics_, dt, momentum_.data());
+      }
+      auto t = timers_.scope(Stage::Halo);
+      grid_.sumGhostsToOwners(momentum_.data(), D + 1);
+    }
+    if (heat_) {
+      auto t = timers_.scope(Stage::Heat);
+      heatReport_ = heat_->advance(grid_, dt, step_, moving);
+      heatIterations_ += heatReport_.iterations;
+    }
+    if (mechanics_) {
+      {
+        auto t = timers_.scope(Stage::Grid);
+        updateGridVelocity<D>(grid_, scene_, gravity_, dt, momentum_.data());
+      }
+      {
+        auto t = timers_.scope(Stage::Halo);
+        grid_.copyOwnersToGhosts(momentum_.data(), D + 1);
+      }
+      auto t = timers_.scope(Stage::G2P);
+      transferVelocityToParticles<D, Kernel>(grid_, P_, *mechanics_, dt, momentum_.data());
+    }
+  });
+  time_ += dt;
+  ++step_;
+  particleSteps_ += static_cast<long>(P_.size());
+  if (mechanics_) {
+    distribute();
+    updateStress();
+  }
+}
+
+template <int D>
+void Simulation<D>::updateStress() {
+  Mat<D>* F = P_.template as<Mat<D>>(mechanics_->F);
+  Mat<D>* tau = P_.template as<Mat<D>>(mechanics_->stress);
+  const double* material = P_.data(P_.material);
+  double cmax = 0;
+  PlasticityReport report;
+  if (returnCase_ >= 0) {  // sand: the return mapping gives the projected F and its stress
+    auto t = timers_.scope(Stage::Plasticity);
+    double* eps = P_.data(plasticStrain_);
+    double* kind = P_.data(returnCase_);
+    for (std::size_t p = 0; p < P_.size(); ++p) {
+      const Material& m = materials_[static_cast<int>(material[p])];
+      if (!m.yield) continue;
+      const PlasticUpdate<D> u = projectDeformation<D>(m.elasticity, *m.yield, F[p]);
+      tau[p] = u.tau;
+      eps[p] += u.plastic_strain_increment;
+      kind[p] = static_cast<double>(u.kind);
+      (u.kind == ReturnCase::Elastic ? report.elastic : u.kind == ReturnCase::Tip ? report.tip : report.projected)++;
+      report.max_iterations = std::max(report.max_iterations, u.iterations);
+      cmax = std::max(cmax, waveSpeed<D>(m.elasticity, F[p], m.spec->density));
+    }
+  }
+  {
+    auto t = timers_.scope(Stage::Stress);
+    for (std::size_t p = 0; p < P_.size(); ++p) {
+      const Material& m = materials_[static_cast<int>(material[p])];
+      if (m.yield) continue;
+      tau[p] = kirchhoff<D>(m.elasticity, F[p]);
+      cmax = std::max(cmax, waveSpeed<D>(m.elasticity, F[p], m.spec->density));
+    }
+  }
+  maxWaveSpeed_ = cmax;
+  Index counts[3] = {report.elastic, report.tip, report.projected}, global[3];
+  CALDERA_MPI(MPI_Allreduce(counts, global, 3, MPI_INT64_T, MPI_SUM, comm_));
+  int its = report.max_iterations;
+  CALDERA_MPI(MPI_Allreduce(&its, &plasticityReport_.max_iterations, 1, MPI_INT, MPI_MAX, comm_));
+  plasticityReport_.elastic = global[0];
+  plasticityReport_.tip = global[1];
+  plasticityReport_.projected = global[2];
+}
+
+template <int D>
+Totals Simulation<D>::totals() const {
+  const Vec<D>* x = P_.template as<Vec<D>>(P_.x);
+  const Vec<D>* v = P_.template as<Vec<D>>(P_.v);
+  const double* m = P_.data(P_.mass);
+  const double* V0 = P_.data(P_.volume0);
+  const double* material = P_.data(P_.material);
+  // APIC carries angular momentum in C as well: L_p = m (x x v + s eps:C^T), s = D_p / I.
+  const int order = static_cast<int>(scene_.kernel);
+  const double s = order == 2 ? scene_.dx * scene_.dx / 4 : order == 3 ? scene_.dx * scene_.dx / 3 : 0;
+  double local[12] = {0};
+  for (std::size_t p = 0; p < P_.size(); ++p) {
+    Eigen::Vector3d x3 = Eigen::Vector3d::Zero(), v3 = Eigen::Vector3d::Zero();
+    x3.head<D>() = x[p];
+    v3.head<D>() = v[p];
+    Eigen::Vector3d L = m[p] * x3.cross(v3);
+    if (mechanics_) {
+      const Mat<D>& C = P_.template as<Mat<D>>(mechanics_->C)[p];
+      if constexpr (D == 2) {
+        L[2] += m[p] * s * (C(1, 0) - C(0, 1));
+      } else {
+        L[0] += m[p] * s * (C(2, 1) - C(1, 2));
+        L[1] += m[p] * s * (C(0, 2) - C(2, 0));
+        L[2] += m[p] * s * (C(1, 0) - C(0, 1));
+      }
+      local[10] += V0[p] * energyDensity<D>(materials_[static_cast<int>(material[p])].elasticity,
+                                            P_.template as<Mat<D>>(mechanics_->F)[p]);
+    }
+    local[0] += m[p];
+    for (int a = 0; a < 3; ++a) {
+      local[1 + a] += m[p] * v3[a];
+      local[4 + a] += L[a];
+    }
+    local[7] += 0.5 * m[p] * v[p].squaredNorm();
+    local[8] -= m[p] * gravity_.dot(x[p]);
+    local[9] += 1;
+  }
+  double global[12];
+  CALDERA_MPI(MPI_Allreduce(local, global, 12, MPI_DOUBLE, MPI_SUM, comm_));
+  Totals t;
+  t.mass = global[0];
+  t.momentum = Eigen::Vector3d(global[1], global[2], global[3]);
+  t.angular_momentum = Eigen::Vector3d(global[4], global[5], global[6]);
+  t.kinetic = global[7];
+  t.potential = global[8];
+  t.particles = static_cast<Index>(std::llround(global[9]));
+  t.elastic = global[10];
+  if (heat_) t.thermal = heat_->thermalEnergy();
+  return t;
+}
+
+template <int D>
+void Simulation<D>::writeFrame(int frame) {
+  if (!writer_) return;
+  auto t = timers_.scope(Stage::Output);
+  writer_->write(P_, time_, step_, frame);
+}
+
+template <int D>
+void Simulation<D>::run(std::ostream& out) {
+  const double frameTime = scene_.end_time / scene_.frames;
+  const double start = MPI_Wtime();
+  auto say = [&](const std::string& s) {
+    if (rank_ == 0) out << s << std::flush;
+  };
+  {
+    std::ostringstream os;
+    const Totals t = totals();
+    os << "caldera: " << D << "D, " << t.particles << " particles on " << size_ << " rank(s), effects:";
+    for (Effect e : scene_.effects) os << ' ' << effectName(e);
+    os << "\n";
+    say(os.str());
+  }
+  writeFrame(0);
+  for (int frame = 1; frame <= scene_.frames; ++frame) {
+    const double target = frame * frameTime;
+    const long firstStep = step_;
+    const long heatIterationsBefore = heatIterations_;
+    double dt = 0;
+    while (time_ < target - 1e-12 * frameTime) {
+      dt = std::min(stableTimeStep(), target - time_);
+      if (dt < scene_.dt_min && target - time_ > scene_.dt_min)
+        throw NumericalError("step " + std::to_string(step_) + ", t = " + std::to_string(time_) + ": dt = " +
+                             std::to_string(dt) + " fell below time.dt_min");
+      step(dt);
+    }
+    writeFrame(frame);
+    const double wall = MPI_Wtime() - start;
+    std::ostringstream os;
+    os << std::setprecision(4) << "frame " << frame << "/" << scene_.frames << "  t " << time_ << "  dt " << dt
+       << "  steps " << step_ - firstStep << "  particles " << totals().particles;
+    if (heat_) os << "  ksp its " << heatIterations_ - heatIterationsBefore;
+    if (returnCase_ >= 0) os << "  projected " << plasticityReport_.projected;
+    os << "  wall " << wall << " s  eta " << wall / frame * (scene_.frames - frame) << " s\n";
+    say(os.str());
+  }
+  say(summary());
+}
+
+template <int D>
+std::string Simulation<D>::summary() const {
+  double local[static_cast<int>(Stage::Count)], worst[static_cast<int>(Stage::Count)];
+  for (int s = 0; s < static_cast<int>(Stage::Count); ++s) local[s] = timers_.seconds(static_cast<Stage>(s));
+  CALDERA_MPI(MPI_Allreduce(local, worst, static_cast<int>(Stage::Count), MPI_DOUBLE, MPI_MAX, comm_));
+  long ps = particleSteps_, totalPs = 0;
+  CALDERA_MPI(MPI_Allreduce(&ps, &totalPs, 1, MPI_LONG, MPI_SUM, comm_));
+  double total = 0;
+  for (double s : worst) total += s;
+  std::ostringstream os;
+  os << "\nstage        seconds   share  (max over ranks)\n";
+  for (int s = 0; s < static_cast<int>(Stage::Count); ++s)
+    os << std::left << std::setw(12) << stageName(static_cast<Stage>(s)) << std::right << std::fixed
+       << std::setprecision(3) << std::setw(8) << worst[s] << std::setw(7) << std::setprecision(1)
+       << (total > 0 ? 100 * worst[s] / total : 0) << "%\n";
+  const double stepSeconds = total - worst[static_cast<int>(Stage::Output)];
+  os << std::defaultfloat << std::setprecision(4) << "steps " << step_ << ", particle-steps " << totalPs
+     << ", particle-steps/s " << (stepSeconds > 0 ? totalPs / stepSeconds : 0) << " (" << size_ << " rank(s))\n";
+  if (writer_) os << "output: " << writer_->xdmfPath() << " (open in ParaView)\n";
+  return os.str();
+}
+
+template class Simulation<2>;
+template class Simulation<3>;
+
+}  // namespace caldera

@@ -1,0 +1,108 @@
+// The Simulation sequences the time step from the scene's effects (DESIGN.md, "One time step").
+// It owns the particles, the partition and the grid; every kernel lives in its own concern's folder.
+// An effect the scene does not list has no fields, no loop work and no PETSc objects here.
+#pragma once
+#include "grid/block_grid.hpp"
+#include "heat/heat_conduction.hpp"
+#include "io/scene.hpp"
+#include "particles/particles.hpp"
+#include "sim/materials.hpp"
+#include "sim/stages.hpp"
+#include "transfer/momentum_transfer.hpp"
+
+#include <iosfwd>
+#include <memory>
+#include <optional>
+
+namespace caldera {
+
+template <int D> class FrameWriter;
+
+// Global sums over all ranks (collective to compute).
+struct Totals {
+  Index particles = 0;
+  double mass = 0;
+  Eigen::Vector3d momentum = Eigen::Vector3d::Zero();
+  Eigen::Vector3d angular_momentum = Eigen::Vector3d::Zero();  // about the origin; 2D: z only
+  double kinetic = 0, potential = 0, elastic = 0, thermal = 0;
+  double total_energy() const { return kinetic + potential + elastic + thermal; }
+};
+
+// What the sand kernel did in the last step (global counts).
+struct PlasticityReport {
+  Index elastic = 0, tip = 0, projected = 0;
+  int max_iterations = 0;
+};
+
+template <int D>
+class Simulation {
+ public:
+  Simulation(MPI_Comm comm, const Scene& scene);
+  ~Simulation();
+
+  // The largest stable dt (CFL with the current wave speed), capped by dt_max. Collective.
+  double stableTimeStep() const;
+  // One time step of size dt. Collective.
+  void step(double dt);
+  // Runs to the scene's end time: a frame every end/frames, output, one progress line per frame on
+  // rank 0, and a summary at the end. Collective.
+  void run(std::ostream& progress);
+
+  Totals totals() const;
+  double time() const { return time_; }
+  long steps() const { return step_; }
+  Particles<D>& particles() { return P_; }
+  const Particles<D>& particles() const { return P_; }
+  const StageTimers& timers() const { return timers_; }
+  const Scene& scene() const { return scene_; }
+  const BlockGrid<D>& grid() const { return grid_; }
+  const PlasticityReport& plasticity() const { return plasticityReport_; }
+  const HeatStepReport& heatReport() const { return heatReport_; }
+  bool hasHeat() const { return static_cast<bool>(heat_); }
+  std::size_t particlesMigrated() const { return migrated_; }
+  // Particles that reached the domain edge and were held back (local count).
+  std::size_t particlesEscaped() const { return escaped_; }
+  // The stage summary table (rank 0 prints it).
+  std::string summary() const;
+
+ private:
+  int kernelWidth() const { return static_cast<int>(scene_.kernel) + 1; }
+  int ownerOf(const Vec<D>& x) const;
+  void distribute();          // migrate every particle to the owner of its base block
+  void activateGrid();
+  void sortParticles();
+  void updateStress();        // elastic stress, or return mapping for sand; the wave speed
+  void writeFrame(int frame);
+
+  MPI_Comm comm_;
+  int rank_ = 0, size_ = 1;
+  Scene scene_;
+  std::vector<Material> materials_;
+  BlockLattice<D> lattice_;
+  Partition partition_;
+  BlockGrid<D> grid_;
+  Particles<D> P_;
+  Vec<D> gravity_ = Vec<D>::Zero();
+  StageTimers timers_;
+
+  // mechanics (present only with the mechanics effect)
+  std::optional<MomentumFields<D>> mechanics_;
+  std::vector<double> momentum_;  // grid [m, mv] per node
+  FieldId plasticStrain_ = -1, returnCase_ = -1;
+  double maxWaveSpeed_ = 0;  // local, from the last stress update
+  PlasticityReport plasticityReport_;
+
+  // heat (present only with the heat effect)
+  FieldId temperature_ = -1;
+  std::unique_ptr<HeatConduction<D>> heat_;
+  HeatStepReport heatReport_;
+  long heatIterations_ = 0;
+
+  std::unique_ptr<FrameWriter<D>> writer_;
+  double time_ = 0;
+  long step_ = 0;
+  std::size_t migrated_ = 0, escaped_ = 0;
+  long particleSteps_ = 0;  // local particles summed over steps
+};
+
+}  // namespace caldera

@@ -1,0 +1,59 @@
+// Stage timers: wall time per stage of the step, registered as PETSc log stages too, so that the
+// run summary and -log_view agree. A stage that never runs shows zero.
+#pragma once
+#include "core/petsc_check.hpp"
+
+#include <array>
+#include <mpi.h>
+#include <petsclog.h>
+
+namespace caldera {
+
+enum class Stage { Activate, P2G, Halo, Grid, Heat, G2P, Migration, Stress, Plasticity, Couplings, Output, Count };
+
+inline const char* stageName(Stage s) {
+  static const char* names[] = {"activate", "P2G", "halo", "grid", "heat", "G2P", "migration",
+                                "stress", "plasticity", "couplings", "output"};
+  return names[static_cast<int>(s)];
+}
+
+class StageTimers {
+ public:
+  StageTimers() {
+    for (int s = 0; s < static_cast<int>(Stage::Count); ++s) {
+      // PETSc keeps stages by name: registering twice (two Simulations in one process) reuses them.
+      PetscLogStage id = -1;
+      CALDERA_PETSC(PetscLogStageGetId(stageName(static_cast<Stage>(s)), &id));
+      if (id < 0) CALDERA_PETSC(PetscLogStageRegister(stageName(static_cast<Stage>(s)), &id));
+      ids_[s] = id;
+    }
+  }
+
+  class Scope {
+   public:
+    Scope(StageTimers& t, Stage s) : t_(t), s_(static_cast<int>(s)), start_(MPI_Wtime()) {
+      CALDERA_PETSC(PetscLogStagePush(t_.ids_[s_]));
+    }
+    ~Scope() {
+      PetscLogStagePop();
+      t_.seconds_[s_] += MPI_Wtime() - start_;
+      t_.calls_[s_] += 1;
+    }
+
+   private:
+    StageTimers& t_;
+    int s_;
+    double start_;
+  };
+  Scope scope(Stage s) { return Scope(*this, s); }
+
+  double seconds(Stage s) const { return seconds_[static_cast<int>(s)]; }
+  long calls(Stage s) const { return calls_[static_cast<int>(s)]; }
+
+ private:
+  std::array<PetscLogStage, static_cast<int>(Stage::Count)> ids_{};
+  std::array<double, static_cast<int>(Stage::Count)> seconds_{};
+  std::array<long, static_cast<int>(Stage::Count)> calls_{};
+};
+
+}  // namespace caldera

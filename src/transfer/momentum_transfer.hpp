@@ -1,0 +1,82 @@
+// MLS-MPM momentum transfers (spec section 0). Grid layout per node: [m, (m v)_0 .. (m v)_{D-1}],
+// after the grid update [m, v_0 .. v_{D-1}].
+#pragma once
+#include "particles/particles.hpp"
+#include "transfer/stencil.hpp"
+
+namespace caldera {
+
+template <int D>
+struct MomentumFields {  // the particle fields mechanics reads and writes
+  FieldId F, C, stress;
+};
+
+// P2G: m_i = sum N_i m_p;  (m v)_i = sum N_i [m_p v_p + m_p C_p (x_i - x_p)] - dt V_p^0 tau_p grad Phi_i.
+template <int D, class Kernel>
+void transferMomentumToGrid(const BlockGrid<D>& grid, const Particles<D>& P, const MomentumFields<D>& f,
+                            double dt, double* nodes) {
+  constexpr int K = D + 1;
+  const Vec<D>* x = P.template as<Vec<D>>(P.x);
+  const Vec<D>* v = P.template as<Vec<D>>(P.v);
+  const Mat<D>* C = P.template as<Mat<D>>(f.C);
+  const Mat<D>* tau = P.template as<Mat<D>>(f.stress);
+  const double* m = P.data(P.mass);
+  const double* V0 = P.data(P.volume0);
+  const int* block = grid.particleBlock().data();
+  Stencil<D, Kernel> st;
+  for (std::size_t p = 0; p < P.size(); ++p) {
+    st.compute(grid, x[p], block[p]);
+    const Vec<D> mv = m[p] * v[p];
+    if constexpr (Kernel::mls) {
+      // grad Phi_i = D^-1 N_i (x_i - x_p): the stress folds into the affine matrix.
+      const double invD = Kernel::inverseD / (grid.lattice().dx * grid.lattice().dx);
+      const Mat<D> A = m[p] * C[p] - (dt * V0[p] * invD) * tau[p];
+      for (int s = 0; s < st.size; ++s) {
+        double* n = nodes + static_cast<std::size_t>(st.node[s]) * K;
+        const double w = st.weight[s];
+        const Vec<D> dp = w * (mv + A * st.offset[s]);
+        n[0] += w * m[p];
+        for (int a = 0; a < D; ++a) n[1 + a] += dp[a];
+      }
+    } else {
+      const Mat<D> mC = m[p] * C[p];
+      const Mat<D> force = dt * V0[p] * tau[p];
+      for (int s = 0; s < st.size; ++s) {
+        double* n = nodes + static_cast<std::size_t>(st.node[s]) * K;
+        const double w = st.weight[s];
+        const Vec<D> dp = w * (mv + mC * st.offset[s]) - force * st.gradient[s];
+        n[0] += w * m[p];
+        for (int a = 0; a < D; ++a) n[1 + a] += dp[a];
+      }
+    }
+  }
+}
+
+// G2P: v_p = sum N_i v_i;  C_p = sum v_i grad Phi_i^T;  x_p += dt v_p;  F_p <- (I + dt C_p) F_p.
+template <int D, class Kernel>
+void transferVelocityToParticles(const BlockGrid<D>& grid, Particles<D>& P, const MomentumFields<D>& f,
+                                 double dt, const double* nodes) {
+  constexpr int K = D + 1;
+  Vec<D>* x = P.template as<Vec<D>>(P.x);
+  Vec<D>* v = P.template as<Vec<D>>(P.v);
+  Mat<D>* C = P.template as<Mat<D>>(f.C);
+  Mat<D>* F = P.template as<Mat<D>>(f.F);
+  const int* block = grid.particleBlock().data();
+  Stencil<D, Kernel> st;
+  for (std::size_t p = 0; p < P.size(); ++p) {
+    st.compute(grid, x[p], block[p]);
+    Vec<D> vp = Vec<D>::Zero();
+    Mat<D> Cp = Mat<D>::Zero();
+    for (int s = 0; s < st.size; ++s) {
+      const Eigen::Map<const Vec<D>> vi(nodes + static_cast<std::size_t>(st.node[s]) * K + 1);
+      vp += st.weight[s] * vi;
+      Cp += vi * st.gradient[s].transpose();
+    }
+    v[p] = vp;
+    C[p] = Cp;
+    x[p] += dt * vp;
+    F[p] = (Mat<D>::Identity() + dt * Cp) * F[p];
+  }
+}
+
+}  // namespace caldera
