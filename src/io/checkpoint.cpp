@@ -1,0 +1,214 @@
+#include "io/checkpoint.hpp"
+
+#include "core/error.hpp"
+#include "io/hdf5_file.hpp"
+#include "io/output.hpp"
+#include "io/redistribute.hpp"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
+#include <sstream>
+#include <stdexcept>
+
+namespace caldera {
+
+namespace fs = std::filesystem;
+
+std::string hashScene(const std::string& text) {
+  std::uint64_t h = 14695981039346656037ull;  // FNV-1a 64 offset basis
+  for (unsigned char c : text) {
+    h ^= c;
+    h *= 1099511628211ull;  // FNV prime
+  }
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+  return buf;
+}
+
+namespace {
+
+// fsync a file or a directory by path (POSIX); throws with the path and errno.
+void fsyncPath(const std::string& path, bool directory) {
+  const int fd = ::open(path.c_str(), directory ? (O_RDONLY | O_DIRECTORY) : O_RDONLY);
+  if (fd < 0) throw std::runtime_error("cannot open " + path + " to fsync: " + std::strerror(errno));
+  const int rc = ::fsync(fd);
+  const int err = errno;
+  ::close(fd);
+  if (rc != 0) throw std::runtime_error("fsync of " + path + " failed: " + std::strerror(err));
+}
+
+std::vector<std::string> splitNames(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream in(s);
+  std::string item;
+  while (std::getline(in, item, ',')) out.push_back(item);
+  return out;
+}
+
+}  // namespace
+
+template <int D>
+void writeCheckpoint(MPI_Comm comm, const std::string& path, const Particles<D>& particles,
+                     const CheckpointState& state, const std::string& scene_hash) {
+  int rank = 0, size = 1;
+  MPI_Comm_rank(comm, &rank);
+  MPI_Comm_size(comm, &size);
+  const Index total = globalCount(comm, particles);
+  const Particles<D> sorted = redistributeById(comm, particles, total);
+  const IdBlock block = idBlock(total, size, rank);
+  const std::string tmp = path + ".tmp";
+
+  h5::agree(comm, [&] {
+    h5::QuietErrors quiet;
+    h5::Id file = h5::createFile(comm, tmp);
+    h5::writeAttribute(file, "format", std::string(kCheckpointFormat), tmp);
+    h5::writeAttribute(file, "version", std::int64_t(kCheckpointVersion), tmp);
+    h5::writeAttribute(file, "dimension", std::int64_t(D), tmp);
+    h5::writeAttribute(file, "particles", std::int64_t(total), tmp);
+    h5::writeAttribute(file, "time", state.time, tmp);
+    h5::writeAttribute(file, "step", std::int64_t(state.step), tmp);
+    h5::writeAttribute(file, "dt", state.dt, tmp);
+    h5::writeAttribute(file, "frame", std::int64_t(state.frame), tmp);
+    h5::writeAttribute(file, "scene_hash", scene_hash, tmp);
+    writeParticleGroup<D>(file, tmp, sorted, block.begin, total);
+    h5::check(H5Fflush(file, H5F_SCOPE_GLOBAL), tmp, "H5Fflush");
+    file.close(tmp, "file");
+  });
+  MPI_Barrier(comm);  // all ranks closed: the data is in the file
+
+  h5::agree(comm, [&] {
+    if (rank != 0) return;
+    fsyncPath(tmp, false);
+    atomicRename(tmp, path);
+    fs::path dir = fs::path(path).parent_path();
+    fsyncPath(dir.empty() ? "." : dir.string(), true);
+  });
+}
+
+template <int D>
+Checkpoint<D> readCheckpoint(MPI_Comm comm, const std::string& path,
+                             const std::string& expected_scene_hash) {
+  int rank = 0, size = 1;
+  MPI_Comm_rank(comm, &rank);
+  MPI_Comm_size(comm, &size);
+  const std::string where = "checkpoint " + path + ": ";
+
+  h5::agree(comm, [&] {
+    if (rank != 0) return;
+    std::error_code ec;
+    if (!fs::exists(path, ec)) throw InputError(where + "file does not exist");
+    if (!fs::is_regular_file(path, ec)) throw InputError(where + "not a regular file");
+  });
+
+  Checkpoint<D> out;
+  h5::agree(comm, [&] {
+    h5::QuietErrors quiet;
+    h5::Id file;
+    try {
+      file = h5::openFile(comm, path);
+    } catch (const std::runtime_error&) {
+      throw InputError(where + "HDF5 cannot open it (damaged, truncated or not an HDF5 file)");
+    }
+    try {
+      if (!h5::hasAttribute(file, "format", path) ||
+          h5::readStringAttribute(file, "format", path) != kCheckpointFormat)
+        throw InputError(where + "not a Caldera checkpoint (no format=\"" +
+                         std::string(kCheckpointFormat) + "\" attribute)");
+      const std::int64_t version = h5::readIntAttribute(file, "version", path);
+      if (version != kCheckpointVersion)
+        throw InputError(where + "format version " + std::to_string(version) +
+                         ", this build reads version " + std::to_string(kCheckpointVersion));
+      const std::int64_t dimension = h5::readIntAttribute(file, "dimension", path);
+      if (dimension != D)
+        throw InputError(where + "written by a " + std::to_string(dimension) +
+                         "D run, this run is " + std::to_string(D) + "D");
+      const std::string hash = h5::readStringAttribute(file, "scene_hash", path);
+      if (hash != expected_scene_hash)
+        throw InputError(where + "written for a different scene (checkpoint scene hash " + hash +
+                         ", this scene's hash " + expected_scene_hash + ")");
+      out.state.time = h5::readDoubleAttribute(file, "time", path);
+      out.state.step = static_cast<long>(h5::readIntAttribute(file, "step", path));
+      out.state.dt = h5::readDoubleAttribute(file, "dt", path);
+      out.state.frame = static_cast<int>(h5::readIntAttribute(file, "frame", path));
+      const std::int64_t total = h5::readIntAttribute(file, "particles", path);
+      if (total < 0) throw InputError(where + "negative particle count");
+      const IdBlock block = idBlock(total, size, rank);
+      const hsize_t n = hsize_t(block.size());
+
+      h5::Id group = h5::openGroup(file, "particles", path);
+      const std::vector<std::string> names =
+          splitNames(h5::readStringAttribute(group, "field_names", path));
+      Particles<D>& p = out.particles;
+      for (const std::string& name : names) {
+        if (!h5::exists(group, name, path)) throw InputError(where + "dataset " + name + " missing");
+        h5::Id dset = h5::openDataset(group, name, path);
+        const std::string kind = h5::readStringAttribute(dset, "kind", path);
+        const int components = static_cast<int>(h5::readIntAttribute(dset, "components", path));
+        const std::string unit = h5::readStringAttribute(dset, "unit", path);
+        if ((kind != "real" && kind != "integer") || components < 1)
+          throw InputError(where + "dataset " + name + " has a bad kind or component count");
+        const FieldKind fk = kind == "integer" ? FieldKind::Integer : FieldKind::Real;
+        const int existing = p.find(name);
+        if (existing >= 0 && (p.field(existing).components != components || p.field(existing).kind != fk))
+          throw InputError(where + "field " + name + " has " + std::to_string(components) +
+                           " components of kind " + kind + ", expected " +
+                           std::to_string(p.field(existing).components));
+        const FieldId f = p.add(name, components, fk, unit);
+        p.fields()[f].unit = unit;
+        const FieldLayout layout = fieldLayout<D>(p.field(f));
+        std::vector<hsize_t> expected{hsize_t(total)};
+        expected.insert(expected.end(), layout.row_shape.begin(), layout.row_shape.end());
+        if (h5::shape(dset, path) != expected)
+          throw InputError(where + "dataset " + name + " has the wrong size (damaged file)");
+        if (p.size() != n) p.resize(n);
+        std::vector<double> values(n * components);
+        if (fk == FieldKind::Integer) {
+          std::vector<std::int64_t> ints(n * components);
+          h5::readRows(dset, block.begin, n, ints.data(), path);
+          for (std::size_t k = 0; k < ints.size(); ++k) values[k] = static_cast<double>(ints[k]);
+        } else {
+          h5::readRows(dset, block.begin, n, values.data(), path);
+        }
+        double* dst = p.data(f);
+        if (layout.tensor) {  // file row-major F[p][i][j] -> Eigen column-major
+          for (std::size_t q = 0; q < n; ++q)
+            for (int i = 0; i < D; ++i)
+              for (int j = 0; j < D; ++j)
+                dst[q * components + i + j * D] = values[q * components + i * D + j];
+        } else {
+          std::copy(values.begin(), values.end(), dst);
+        }
+      }
+      for (const char* core : {"id", "material", "mass", "volume0", "position", "velocity"}) {
+        bool found = false;
+        for (const auto& name : names) found = found || name == core;
+        if (!found) throw InputError(where + "field " + core + " missing");
+      }
+      p.resize(n);
+      group.reset();
+      file.close(path, "file");  // collective: before any rank-local check can throw
+      const double* ids = p.data(p.id);
+      for (std::size_t q = 0; q < n; ++q)
+        if (ids[q] != static_cast<double>(block.begin + Index(q)))
+          throw InputError(where + "particle ids are not stored in order (damaged file)");
+    } catch (const InputError&) {
+      throw;
+    } catch (const std::runtime_error& e) {
+      throw InputError(where + "damaged or unreadable: " + e.what());
+    }
+  });
+  return out;
+}
+
+template void writeCheckpoint<2>(MPI_Comm, const std::string&, const Particles<2>&,
+                                 const CheckpointState&, const std::string&);
+template void writeCheckpoint<3>(MPI_Comm, const std::string&, const Particles<3>&,
+                                 const CheckpointState&, const std::string&);
+template Checkpoint<2> readCheckpoint<2>(MPI_Comm, const std::string&, const std::string&);
+template Checkpoint<3> readCheckpoint<3>(MPI_Comm, const std::string&, const std::string&);
+
+}  // namespace caldera

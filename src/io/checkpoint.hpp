@@ -1,0 +1,50 @@
+// Checkpoints: the complete particle state plus time, step, dt and frame in one HDF5 file whose
+// layout does not depend on the rank count (particles in id order, see io/redistribute.hpp).
+// Written atomically: <path>.tmp, flush + close, fsync the file, rename over <path>, fsync the
+// directory. A crash at any point leaves either the previous checkpoint or the new one.
+// Format: docs/output.md, "Checkpoints".
+#pragma once
+#include "core/types.hpp"
+#include "particles/particles.hpp"
+
+#include <mpi.h>
+
+#include <string>
+
+namespace caldera {
+
+inline constexpr const char* kCheckpointFormat = "caldera-checkpoint";
+inline constexpr int kCheckpointVersion = 1;
+
+// Scalars of the simulation state stored beside the particles.
+struct CheckpointState {
+  double time = 0;
+  long step = 0;
+  double dt = 0;
+  int frame = 0;
+};
+
+template <int D>
+struct Checkpoint {
+  Particles<D> particles;  // this rank's contiguous id block, sorted by id
+  CheckpointState state;
+};
+
+// FNV-1a 64 of the scene file's text, 16 lowercase hex digits.
+std::string hashScene(const std::string& text);
+
+// Collective. Writes every field the Particles holds (whatever effects added). The particles are
+// not modified. Throws std::runtime_error naming the file, on every rank.
+template <int D>
+void writeCheckpoint(MPI_Comm comm, const std::string& path, const Particles<D>& particles,
+                     const CheckpointState& state, const std::string& scene_hash);
+
+// Collective, any rank count. Rank r receives ids [r·N/P, (r+1)·N/P). Throws InputError naming
+// the path and the reason for: a missing file, a file that is not a Caldera checkpoint, a damaged
+// or truncated file (HDF5 cannot open it, a dataset is missing or has the wrong size), a format
+// version or dimension mismatch, or a scene hash different from expected_scene_hash (both shown).
+template <int D>
+Checkpoint<D> readCheckpoint(MPI_Comm comm, const std::string& path,
+                             const std::string& expected_scene_hash);
+
+}  // namespace caldera

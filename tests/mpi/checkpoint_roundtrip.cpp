@@ -1,0 +1,257 @@
+// Checkpoints: written on 2 ranks, read back on 1 rank and on 2 ranks with every field, time,
+// step, dt and frame identical; damaged, foreign, mismatched and missing files are refused with
+// InputError; a .tmp left behind by a crash does not affect the previous checkpoint.
+#include "core/error.hpp"
+#include "io/checkpoint.hpp"
+#include "io/hdf5_file.hpp"
+#include "io/output.hpp"
+#include "io/redistribute.hpp"
+
+#include <gtest/gtest.h>
+#include <mpi.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+using namespace caldera;
+namespace fs = std::filesystem;
+
+namespace {
+
+int worldRank() {
+  int r;
+  MPI_Comm_rank(MPI_COMM_WORLD, &r);
+  return r;
+}
+
+const char* kScene = "dimension: 2\neffects: [mechanics, heat]\n";
+
+double value(Index id, int field, int c) { return std::cos(0.29 * id - 0.9 * field + 0.31 * c) * (2 + id); }
+
+// Particles with the given ids; values are functions of (id, field index, component).
+template <int D>
+Particles<D> makeParticles(const std::vector<Index>& ids) {
+  Particles<D> p;
+  p.add("F", D * D, FieldKind::Real, "1");
+  p.add("C", D * D, FieldKind::Real, "1/s");
+  p.add("temperature", 1, FieldKind::Real, "K");
+  p.add("plastic_strain", 1, FieldKind::Real, "1");
+  p.add("return_case", 1, FieldKind::Integer, "1");
+  p.resize(ids.size());
+  for (std::size_t f = 0; f < p.fields().size(); ++f) {
+    Field& field = p.fields()[f];
+    for (std::size_t q = 0; q < ids.size(); ++q)
+      for (int c = 0; c < field.components; ++c)
+        field.values[q * field.components + c] =
+            field.name == "id" ? double(ids[q])
+            : field.kind == FieldKind::Integer ? double((ids[q] * 3 + f + c) % 4)
+                                               : value(ids[q], int(f), c);
+  }
+  return p;
+}
+
+std::vector<Index> range(Index begin, Index end, Index stride = 1) {
+  std::vector<Index> ids;
+  for (Index i = begin; i < end; i += stride) ids.push_back(i);
+  return ids;
+}
+
+// Particles equal the generated reference for ids [begin, end), bit for bit, same fields in order.
+template <int D>
+void expectParticles(const Particles<D>& got, Index begin, Index end) {
+  const Particles<D> ref = makeParticles<D>(range(begin, end));
+  ASSERT_EQ(got.size(), ref.size());
+  ASSERT_EQ(got.fields().size(), ref.fields().size());
+  for (std::size_t f = 0; f < ref.fields().size(); ++f) {
+    const Field &a = got.fields()[f], &b = ref.fields()[f];
+    EXPECT_EQ(a.name, b.name);
+    EXPECT_EQ(a.components, b.components);
+    EXPECT_EQ(a.kind == FieldKind::Integer, b.kind == FieldKind::Integer) << a.name;
+    EXPECT_EQ(a.unit, b.unit) << a.name;
+    EXPECT_TRUE(a.values == b.values) << a.name;
+  }
+}
+
+const CheckpointState kState{1.0 / 3.0, 1234, 2.5e-4, 17};
+
+void expectState(const CheckpointState& s) {
+  EXPECT_EQ(s.time, kState.time);
+  EXPECT_EQ(s.step, kState.step);
+  EXPECT_EQ(s.dt, kState.dt);
+  EXPECT_EQ(s.frame, kState.frame);
+}
+
+// Written on both ranks: even ids on rank 0, odd ids on rank 1, in reverse order.
+template <int D>
+void writeDistributed(const std::string& path, Index n, const CheckpointState& state = kState) {
+  std::vector<Index> ids = range(worldRank(), n, 2);
+  std::reverse(ids.begin(), ids.end());
+  writeCheckpoint<D>(MPI_COMM_WORLD, path, makeParticles<D>(ids), state, hashScene(kScene));
+}
+
+void onRank0(const std::function<void()>& f) {
+  if (worldRank() == 0) f();
+  MPI_Barrier(MPI_COMM_WORLD);
+}
+
+template <class F>
+std::string inputErrorMessage(F&& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  } catch (const std::exception& e) {
+    return std::string("WRONG EXCEPTION TYPE: ") + e.what();
+  }
+  return "NO EXCEPTION";
+}
+
+}  // namespace
+
+TEST(Checkpoint, HashSceneIsFnv1a64) {
+  EXPECT_EQ(hashScene(""), "cbf29ce484222325");
+  EXPECT_EQ(hashScene("a"), "af63dc4c8601ec8c");
+  EXPECT_NE(hashScene(kScene), hashScene(std::string(kScene) + " "));
+}
+
+template <int D>
+void roundTrip(const std::string& path, Index n) {
+  onRank0([&] { fs::remove(path); });
+  writeDistributed<D>(path, n);
+  EXPECT_FALSE(fs::exists(path + ".tmp"));
+
+  // 2 ranks: contiguous id blocks.
+  const int rank = worldRank();
+  Checkpoint<D> two = readCheckpoint<D>(MPI_COMM_WORLD, path, hashScene(kScene));
+  const IdBlock block = idBlock(n, 2, rank);
+  expectParticles<D>(two.particles, block.begin, block.end);
+  expectState(two.state);
+
+  // 1 rank, on a sub-communicator: everything.
+  MPI_Comm sub;
+  MPI_Comm_split(MPI_COMM_WORLD, rank, 0, &sub);
+  if (rank == 0) {
+    Checkpoint<D> one = readCheckpoint<D>(sub, path, hashScene(kScene));
+    expectParticles<D>(one.particles, 0, n);
+    expectState(one.state);
+    // Written on 1 rank, read on 2: same again.
+    writeCheckpoint<D>(sub, path + ".np1", one.particles, one.state, hashScene(kScene));
+  }
+  MPI_Comm_free(&sub);
+  MPI_Barrier(MPI_COMM_WORLD);
+  Checkpoint<D> again = readCheckpoint<D>(MPI_COMM_WORLD, path + ".np1", hashScene(kScene));
+  expectParticles<D>(again.particles, block.begin, block.end);
+  expectState(again.state);
+}
+
+TEST(Checkpoint, RoundTrip2D) { roundTrip<2>("checkpoint_rt_2d.h5", 1001); }
+TEST(Checkpoint, RoundTrip3D) { roundTrip<3>("checkpoint_rt_3d.h5", 640); }
+
+TEST(Checkpoint, TruncatedFileIsRefused) {
+  const std::string good = "checkpoint_trunc_src.h5", bad = "checkpoint_trunc.h5";
+  writeDistributed<2>(good, 2000);
+  onRank0([&] {
+    fs::copy_file(good, bad, fs::copy_options::overwrite_existing);
+    fs::resize_file(bad, fs::file_size(bad) / 2);
+  });
+  const std::string msg =
+      inputErrorMessage([&] { readCheckpoint<2>(MPI_COMM_WORLD, bad, hashScene(kScene)); });
+  EXPECT_NE(msg.find(bad), std::string::npos) << msg;
+  EXPECT_EQ(msg.find("WRONG"), std::string::npos) << msg;
+  EXPECT_EQ(msg.find("NO EXCEPTION"), std::string::npos) << msg;
+}
+
+TEST(Checkpoint, DatasetOfWrongSizeIsRefused) {
+  const std::string good = "checkpoint_size_src.h5", bad = "checkpoint_size.h5";
+  writeDistributed<2>(good, 300);
+  onRank0([&] {
+    fs::copy_file(good, bad, fs::copy_options::overwrite_existing);
+    h5::Id file = h5::openFileSerial(bad, true);
+    h5::Id group = h5::openGroup(file, "particles", bad);
+    ASSERT_GE(H5Ldelete(group, "mass", H5P_DEFAULT), 0);
+    const hsize_t rows = 299;
+    h5::Id space(H5Screate_simple(1, &rows, nullptr), H5Sclose);
+    h5::Id d(H5Dcreate2(group, "mass", H5T_IEEE_F64LE, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+             H5Dclose);
+    h5::writeAttribute(d, "unit", std::string("kg"), bad);
+    h5::writeAttribute(d, "kind", std::string("real"), bad);
+    h5::writeAttribute(d, "components", std::int64_t(1), bad);
+  });
+  const std::string msg =
+      inputErrorMessage([&] { readCheckpoint<2>(MPI_COMM_WORLD, bad, hashScene(kScene)); });
+  EXPECT_NE(msg.find("mass"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("wrong size"), std::string::npos) << msg;
+}
+
+TEST(Checkpoint, DifferentSceneIsRefusedNamingBothHashes) {
+  const std::string path = "checkpoint_hash.h5";
+  writeDistributed<2>(path, 100);
+  const std::string other = hashScene("dimension: 2\neffects: [mechanics]\n");
+  const std::string msg = inputErrorMessage([&] { readCheckpoint<2>(MPI_COMM_WORLD, path, other); });
+  EXPECT_NE(msg.find(hashScene(kScene)), std::string::npos) << msg;
+  EXPECT_NE(msg.find(other), std::string::npos) << msg;
+  EXPECT_NE(msg.find(path), std::string::npos) << msg;
+}
+
+TEST(Checkpoint, MissingForeignVersionAndDimensionAreRefused) {
+  const std::string path = "checkpoint_misc.h5";
+  writeDistributed<2>(path, 100);
+  const std::string hash = hashScene(kScene);
+  std::string msg = inputErrorMessage([&] { readCheckpoint<2>(MPI_COMM_WORLD, "no_such_checkpoint.h5", hash); });
+  EXPECT_NE(msg.find("does not exist"), std::string::npos) << msg;
+
+  // Not HDF5 at all.
+  onRank0([] { std::ofstream("checkpoint_text.h5") << "not hdf5\n"; });
+  msg = inputErrorMessage([&] { readCheckpoint<2>(MPI_COMM_WORLD, "checkpoint_text.h5", hash); });
+  EXPECT_NE(msg.find("checkpoint_text.h5"), std::string::npos) << msg;
+  EXPECT_EQ(msg.find("WRONG"), std::string::npos) << msg;
+
+  // An HDF5 file that is a frame, not a checkpoint.
+  onRank0([] { fs::remove_all("checkpoint_frames"); });
+  {
+    FrameWriter<2> w(MPI_COMM_WORLD, "checkpoint_frames");
+    w.write(makeParticles<2>(range(worldRank(), 10, 2)), 0, 0, 0);
+  }
+  msg = inputErrorMessage([&] { readCheckpoint<2>(MPI_COMM_WORLD, "checkpoint_frames/frame_00000.h5", hash); });
+  EXPECT_NE(msg.find("not a Caldera checkpoint"), std::string::npos) << msg;
+
+  // Another format version.
+  onRank0([&] {
+    fs::copy_file(path, "checkpoint_v99.h5", fs::copy_options::overwrite_existing);
+    h5::Id file = h5::openFileSerial("checkpoint_v99.h5", true);
+    ASSERT_GE(H5Adelete(file, "version"), 0);
+    h5::writeAttribute(file, "version", std::int64_t(99), "checkpoint_v99.h5");
+  });
+  msg = inputErrorMessage([&] { readCheckpoint<2>(MPI_COMM_WORLD, "checkpoint_v99.h5", hash); });
+  EXPECT_NE(msg.find("version 99"), std::string::npos) << msg;
+
+  // A 2D checkpoint read by a 3D run.
+  msg = inputErrorMessage([&] { readCheckpoint<3>(MPI_COMM_WORLD, path, hash); });
+  EXPECT_NE(msg.find("2D"), std::string::npos) << msg;
+}
+
+TEST(Checkpoint, LeftoverTmpFromACrashDoesNotMatter) {
+  const std::string path = "checkpoint_crash.h5";
+  onRank0([&] { fs::remove(path); });
+  writeDistributed<3>(path, 200);
+  // A crash half-way through the next checkpoint leaves a partial <path>.tmp behind.
+  onRank0([&] {
+    fs::copy_file(path, path + ".tmp", fs::copy_options::overwrite_existing);
+    fs::resize_file(path + ".tmp", fs::file_size(path) / 3);
+  });
+  Checkpoint<3> c = readCheckpoint<3>(MPI_COMM_WORLD, path, hashScene(kScene));
+  expectState(c.state);
+  const IdBlock block = idBlock(200, 2, worldRank());
+  expectParticles<3>(c.particles, block.begin, block.end);
+
+  // The next checkpoint replaces the stale .tmp and then the old file.
+  CheckpointState later = kState;
+  later.step = 2000;
+  later.time = 0.75;
+  writeDistributed<3>(path, 200, later);
+  EXPECT_FALSE(fs::exists(path + ".tmp"));
+  c = readCheckpoint<3>(MPI_COMM_WORLD, path, hashScene(kScene));
+  EXPECT_EQ(c.state.step, 2000);
+  EXPECT_EQ(c.state.time, 0.75);
+}
