@@ -1,0 +1,640 @@
+// Scene files: YAML in, a validated Scene with every default filled in out. Every check goes
+// through yamlcheck::Field so that each error carries file:line, the key path and what is allowed.
+#include "io/scene.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <sstream>
+
+#include "core/error.hpp"
+#include "io/yaml_check.hpp"
+
+namespace caldera {
+
+using yamlcheck::Field;
+using yamlcheck::Names;
+using yamlcheck::Range;
+using yamlcheck::atLeast;
+using yamlcheck::interval;
+using yamlcheck::positive;
+
+namespace {
+
+const Names kWallNames = {"x_lower", "x_upper", "y_lower", "y_upper", "z_lower", "z_upper"};
+const Names kSandModels = {"stvk_hencky", "quartic", "unilateral_quartic"};
+const Names kTableNames = {"mu", "lambda", "friction_angle_deg", "conductivity", "specific_heat"};
+const Names kBodyCommonKeys = {"shape", "material", "velocity", "temperature"};
+const char kAxes[] = "xyz";
+
+SceneSchema buildSchema() {
+  SceneSchema s;
+  s.keys[""] = {"dimension", "domain", "kernel", "time", "gravity", "effects", "materials",
+                "bodies", "boundaries", "heat", "output", "parallel", "seed"};
+  s.keys["domain"] = {"lower", "upper", "dx", "block_size"};
+  s.keys["time"] = {"end", "frames", "cfl", "dt_max", "dt_min"};
+  s.keys["materials[]"] = {"name", "model", "density", "youngs_modulus", "poisson_ratio", "mu",
+                           "lambda", "friction_angle_deg", "alpha", "specific_heat",
+                           "conductivity", "expansion_coefficient", "reference_temperature",
+                           "taylor_quinney", "melting_temperature", "latent_heat",
+                           "melted_mu_factor", "tables"};
+  s.keys["materials[].tables"] = kTableNames;
+  s.keys["materials[].tables.*"] = {"temperature", "value"};
+  const Names lattice = {"particles_per_cell", "jitter"};
+  auto body = [&](Names specific, bool on_lattice) {
+    Names k = kBodyCommonKeys;
+    if (on_lattice) k.insert(k.end(), lattice.begin(), lattice.end());
+    k.insert(k.end(), specific.begin(), specific.end());
+    return k;
+  };
+  s.keys["bodies[] box"] = body({"lower", "upper"}, true);
+  s.keys["bodies[] sphere"] = body({"center", "radius"}, true);
+  s.keys["bodies[] file"] = body({"path"}, false);
+  Names boundaries = {"default"};
+  boundaries.insert(boundaries.end(), kWallNames.begin(), kWallNames.end());
+  boundaries.push_back("cells");
+  s.keys["boundaries"] = boundaries;
+  s.keys["boundaries.*"] = {"type", "friction", "temperature", "heat_flux"};
+  s.keys["heat"] = {"integrator", "transfer", "flip_blend", "operator", "dt", "sources", "fixed"};
+  s.keys["heat.sources[]"] = {"lower", "upper", "power_density"};
+  s.keys["heat.fixed[]"] = {"lower", "upper", "temperature"};
+  s.keys["output"] = {"directory", "write", "checkpoint_every_frames"};
+  s.keys["parallel"] = {"partitioner", "rebalance_threshold"};
+
+  s.choices["dimension"] = {"2", "3"};
+  s.choices["kernel"] = {"linear", "quadratic", "cubic"};  // order = KernelOrder - 1
+  s.choices["effects[]"] = effectNames();
+  s.choices["materials[].model"] = {"fixed_corotated", "neo_hookean", "stvk_hencky", "quartic",
+                                    "unilateral_quartic"};
+  s.choices["bodies[].shape"] = {"box", "sphere", "file"};
+  s.choices["boundaries.*.type"] = {"sticky", "slip", "separating"};  // order = WallType
+  s.choices["heat.integrator"] = {"backward_euler", "bdf2", "crank_nicolson"};
+  s.choices["heat.transfer"] = {"pic", "flip", "blend"};
+  s.choices["heat.operator"] = {"assembled", "matrix_free"};
+  s.choices["parallel.partitioner"] = {"sfc", "metis"};
+  return s;
+}
+
+const Names& keysOf(const std::string& section) { return sceneSchema().keys.at(section); }
+const Names& choicesOf(const std::string& key) { return sceneSchema().choices.at(key); }
+
+int indexIn(const Names& names, const std::string& v) {
+  return static_cast<int>(std::find(names.begin(), names.end(), v) - names.begin());
+}
+
+// Ranges of the numeric material keys; tables of a quantity obey the same range.
+const std::map<std::string, Range>& materialRanges() {
+  static const std::map<std::string, Range> r = {
+      {"density", positive()},
+      {"youngs_modulus", positive()},
+      {"poisson_ratio", interval(0, 0.5, false, true)},
+      {"mu", positive()},
+      {"lambda", atLeast(0)},
+      {"friction_angle_deg", interval(0, 90, false, true)},
+      {"alpha", atLeast(0)},
+      {"specific_heat", positive()},
+      {"conductivity", positive()},
+      {"expansion_coefficient", yamlcheck::anyNumber()},
+      {"reference_temperature", positive()},
+      {"taylor_quinney", interval(0, 1, false, false)},
+      {"melting_temperature", positive()},
+      {"latent_heat", positive()},
+      {"melted_mu_factor", interval(0, 1, true, false)},
+  };
+  return r;
+}
+
+// Effects that only make sense on top of others.
+struct EffectNeeds {
+  Effect effect;
+  std::vector<Effect> needs;
+};
+const std::vector<EffectNeeds> kEffectNeeds = {
+    {Effect::Gravity, {Effect::Mechanics}},
+    {Effect::Plasticity, {Effect::Mechanics}},
+    {Effect::PhaseChange, {Effect::Heat}},
+    {Effect::ThermalExpansion, {Effect::Mechanics, Effect::Heat}},
+    {Effect::PlasticHeating, {Effect::Plasticity, Effect::Heat}},
+};
+
+// Material parameters each effect needs: one of the alternative key sets, complete.
+struct MaterialNeeds {
+  Effect effect;
+  bool sand_only;
+  std::vector<Names> alternatives;
+};
+const std::vector<MaterialNeeds> kMaterialNeeds = {
+    {Effect::Mechanics, false, {{"youngs_modulus", "poisson_ratio"}, {"mu", "lambda"}}},
+    {Effect::Plasticity, true, {{"friction_angle_deg"}, {"alpha"}}},
+    {Effect::Heat, false, {{"specific_heat", "conductivity"}}},
+    {Effect::ThermalExpansion, false, {{"expansion_coefficient", "reference_temperature"}}},
+    {Effect::PhaseChange, false, {{"melting_temperature", "latent_heat"}}},
+    {Effect::PlasticHeating, true, {{"taylor_quinney"}}},
+};
+
+bool isSand(const std::string& model) {
+  return std::find(kSandModels.begin(), kSandModels.end(), model) != kSandModels.end();
+}
+
+std::string fmt(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
+std::string fmt(const Vector& v) {
+  std::string out = "[";
+  for (std::size_t i = 0; i < v.size(); ++i) out += (i ? ", " : "") + fmt(v[i]);
+  return out + "]";
+}
+
+struct Box {
+  Vector lower, upper;
+};
+
+class SceneReader {
+ public:
+  SceneReader(const Field& root, std::string file) : root_(root) { s_.file = std::move(file); }
+
+  Scene read() {
+    root_.keys(keysOf(""));
+    s_.dimension = std::stoi(root_["dimension"].choice(choicesOf("dimension")));
+    readEffects();
+    readDomain();
+    s_.kernel = static_cast<KernelOrder>(
+        1 + indexIn(choicesOf("kernel"), root_["kernel"].choice("quadratic", choicesOf("kernel"))));
+    readTime();
+    readGravity();
+    readMaterials();
+    readBodies();
+    readBoundaries();
+    readHeat();
+    readOutput();
+    return s_;
+  }
+
+ private:
+  std::size_t dim() const { return static_cast<std::size_t>(s_.dimension); }
+
+  // A key that belongs to an effect the scene does not enable is a mistake, not a no-op.
+  void requireEffect(const Field& f, Effect e) const {
+    if (f.present() && !s_.has(e))
+      f.fail(std::string("given but the ") + effectName(e) + " effect is off; add " +
+             effectName(e) + " to effects or remove this key");
+  }
+
+  void readEffects() {
+    const Field list = root_["effects"];
+    for (const Field& item : list.items(1)) {
+      const Effect e = static_cast<Effect>(indexIn(effectNames(), item.choice(effectNames())));
+      if (!s_.effects.insert(e).second) item.fail("listed twice");
+    }
+    for (const auto& rule : kEffectNeeds)
+      for (Effect need : rule.needs)
+        if (s_.has(rule.effect) && !s_.has(need))
+          list.fail(std::string(effectName(rule.effect)) + " needs the " + effectName(need) +
+                    " effect; add it to effects");
+  }
+
+  // lower/upper of a box: dimension entries each, lower < upper along every axis.
+  Box readBox(const Field& f) const {
+    Box b{f["lower"].vector(dim()), f["upper"].vector(dim())};
+    for (std::size_t a = 0; a < dim(); ++a)
+      if (!(b.lower[a] < b.upper[a]))
+        f["upper"].fail("must exceed lower along every axis; along " + std::string(1, kAxes[a]) +
+                        ": upper " + fmt(b.upper[a]) + " <= lower " + fmt(b.lower[a]));
+    return b;
+  }
+
+  void requireInsideDomain(const Field& f, const Vector& lo, const Vector& hi) const {
+    for (std::size_t a = 0; a < dim(); ++a) {
+      const double tol = 1e-12 * (s_.upper[a] - s_.lower[a]);
+      if (lo[a] < s_.lower[a] - tol || hi[a] > s_.upper[a] + tol)
+        f.fail("the body spans " + fmt(lo[a]) + " .. " + fmt(hi[a]) + " along " +
+               std::string(1, kAxes[a]) + ", outside the domain " + fmt(s_.lower) + " .. " +
+               fmt(s_.upper));
+    }
+  }
+
+  void readDomain() {
+    const Field d = root_["domain"];
+    d.keys(keysOf("domain"));
+    if (!d.present()) d.fail("missing; required: a map with lower, upper, dx");
+    const Box box = readBox(d);
+    s_.lower = box.lower;
+    s_.upper = box.upper;
+    s_.dx = d["dx"].number(positive());
+    s_.block_size = d["block_size"].integer(4, interval(1, 64, false, false));
+    // A whole number of cells per axis, so the grid has no ambiguous last cell.
+    for (std::size_t a = 0; a < dim(); ++a) {
+      const double cells = (s_.upper[a] - s_.lower[a]) / s_.dx;
+      if (std::fabs(cells - std::round(cells)) > 1e-6 * std::max(1.0, cells) || std::round(cells) < 1)
+        d["dx"].fail("the domain extent along " + std::string(1, kAxes[a]) + " (" +
+                     fmt(s_.upper[a] - s_.lower[a]) + ") is not a whole number of cells of dx (" +
+                     fmt(cells) + " cells); choose dx = extent / n");
+    }
+  }
+
+  void readTime() {
+    const Field t = root_["time"];
+    t.keys(keysOf("time"));
+    s_.end_time = t["end"].number(positive());
+    s_.frames = t["frames"].integer(1, atLeast(1));
+    s_.cfl = t["cfl"].number(0.4, interval(0, 1, true, false));
+    s_.dt_max = t["dt_max"].number(1e-3, positive());
+    s_.dt_min = t["dt_min"].number(1e-12, positive());
+    if (s_.dt_min > s_.dt_max)
+      t["dt_min"].fail("must not exceed dt_max (" + fmt(s_.dt_max) + "), got " + fmt(s_.dt_min));
+  }
+
+  void readGravity() {
+    const Field g = root_["gravity"];
+    requireEffect(g, Effect::Gravity);
+    Vector standard(dim(), 0.0);
+    if (s_.has(Effect::Gravity)) standard[1] = -9.81;  // y is up
+    s_.gravity = g.present() ? g.vector(dim()) : standard;
+  }
+
+  void readMaterials() {
+    for (const Field& f : root_["materials"].items(1)) {
+      MaterialSpec m = readMaterial(f);
+      for (const auto& other : s_.materials)
+        if (other.name == m.name)
+          f["name"].fail("'" + m.name + "' is already defined at line " + std::to_string(other.line));
+      s_.materials.push_back(m);
+    }
+  }
+
+  Table readTable(const Field& t, const std::string& quantity) const {
+    t.keys(keysOf("materials[].tables.*"));
+    Table table{t["temperature"].numbers(2, positive()),
+                t["value"].numbers(2, materialRanges().at(quantity))};
+    if (table.value.size() != table.temperature.size())
+      t["value"].fail("has " + std::to_string(table.value.size()) + " entries but temperature has " +
+                      std::to_string(table.temperature.size()));
+    for (std::size_t i = 1; i < table.temperature.size(); ++i)
+      if (!(table.temperature[i] > table.temperature[i - 1]))
+        t["temperature"].items()[i].fail("temperatures must increase strictly");
+    return table;
+  }
+
+  MaterialSpec readMaterial(const Field& f) const {
+    f.keys(keysOf("materials[]"));
+    MaterialSpec m;
+    m.line = f.line();
+    m.name = f["name"].text();
+    const Field model = f["model"];
+    m.model = model.choice(choicesOf("materials[].model"));
+    if (isSand(m.model) && !s_.has(Effect::Mechanics))
+      model.fail("'" + m.model + "' is a sand model (" + yamlcheck::join(kSandModels) +
+                 ") and needs the mechanics effect");
+    m.density = f["density"].number(materialRanges().at("density"));
+    std::map<std::string, std::optional<double>> v;
+    for (const auto& [key, range] : materialRanges()) v[key] = f[key].maybeNumber(range);
+
+    const Field tables = f["tables"];
+    tables.keys(kTableNames);
+    for (const auto& q : kTableNames)
+      if (tables.has(q)) m.tables[q] = readTable(tables[q], q);
+
+    // A parameter is given by its key or by a table of it.
+    auto keyed = [&](const std::string& k) { return v.at(k).has_value(); };
+    auto given = [&](const std::string& k) { return keyed(k) || m.tables.count(k) > 0; };
+    checkAlternatives(f, m, keyed, given);
+
+    // A table's first value stands in where one constant is needed (e.g. a time step estimate).
+    auto constant = [&](const std::string& k) {
+      return v.at(k) ? v.at(k) : m.tables.count(k) ? std::optional<double>(m.tables.at(k).value[0])
+                                                   : std::nullopt;
+    };
+    if (v["youngs_modulus"]) {  // plane-strain / 3D Lame parameters
+      const double E = *v["youngs_modulus"], nu = *v["poisson_ratio"];
+      m.mu = E / (2 * (1 + nu));
+      m.lambda = E * nu / ((1 + nu) * (1 - 2 * nu));
+    } else {
+      m.mu = constant("mu").value_or(0);
+      m.lambda = constant("lambda").value_or(0);
+    }
+    m.friction_angle_deg = constant("friction_angle_deg");
+    m.alpha = v["alpha"];
+    m.specific_heat = constant("specific_heat").value_or(0);
+    m.conductivity = constant("conductivity").value_or(0);
+    m.expansion_coefficient = v["expansion_coefficient"];
+    m.reference_temperature = v["reference_temperature"];
+    m.taylor_quinney = v["taylor_quinney"];
+    m.melting_temperature = v["melting_temperature"];
+    m.latent_heat = v["latent_heat"];
+    m.melted_mu_factor = v["melted_mu_factor"].value_or(m.melted_mu_factor);
+    return m;
+  }
+
+  // Parameter sets: never two alternatives at once (by key; a table may accompany either), never
+  // half of one, and complete for every enabled effect that needs them.
+  void checkAlternatives(const Field& f, const MaterialSpec& m,
+                         const std::function<bool(const std::string&)>& keyed,
+                         const std::function<bool(const std::string&)>& given) const {
+    for (const auto& rule : kMaterialNeeds) {
+      const auto count = [](const Names& keys, const std::function<bool(const std::string&)>& has) {
+        return static_cast<std::size_t>(std::count_if(keys.begin(), keys.end(), has));
+      };
+      int started = 0;
+      std::size_t best = 0;
+      for (std::size_t i = 0; i < rule.alternatives.size(); ++i) {
+        if (count(rule.alternatives[i], keyed) > 0 && ++started > 1)
+          f[rule.alternatives[i][0]].fail("give " + alternativesText(rule) + ", not several");
+        if (count(rule.alternatives[i], given) > count(rule.alternatives[best], given)) best = i;
+      }
+      const Names& keys = rule.alternatives[best];
+      const std::size_t have = count(keys, given);
+      const bool needed = s_.has(rule.effect) && (!rule.sand_only || isSand(m.model));
+      if (have == keys.size() || (have == 0 && !needed)) continue;
+      Names missing;
+      for (const auto& k : keys)
+        if (!given(k)) missing.push_back(f.path() + "." + k);
+      const std::string why = needed ? std::string("the ") + effectName(rule.effect) + " effect needs "
+                                     : std::string("these come as a set: ");
+      yamlcheck::fail(f.file(), f.line(), yamlcheck::join(missing),
+                      "missing for material '" + m.name + "'; " + why + alternativesText(rule));
+    }
+  }
+
+  static std::string alternativesText(const MaterialNeeds& rule) {
+    Names sets;
+    for (const auto& keys : rule.alternatives) sets.push_back(yamlcheck::join(keys, " and "));
+    return yamlcheck::join(sets, ", or ");
+  }
+
+  void readBodies() {
+    Names defined;
+    for (const auto& m : s_.materials) defined.push_back(m.name);
+    const Names& shapes = choicesOf("bodies[].shape");
+    Names any_shape;  // first pass catches typos even before the shape is known
+    for (const auto& shape : shapes)
+      for (const auto& k : keysOf("bodies[] " + shape))
+        if (std::find(any_shape.begin(), any_shape.end(), k) == any_shape.end()) any_shape.push_back(k);
+
+    for (const Field& f : root_["bodies"].items(1)) {
+      f.keys(any_shape);
+      BodySpec b;
+      b.line = f.line();
+      b.shape = f["shape"].choice(shapes);
+      f.keys(keysOf("bodies[] " + b.shape));
+      b.material = f["material"].choice(defined, "defined materials");
+      b.material_index = indexIn(defined, b.material);
+      b.velocity = f["velocity"].present() ? f["velocity"].vector(dim()) : Vector(dim(), 0.0);
+      if (s_.has(Effect::Heat))
+        b.temperature = f["temperature"].number(atLeast(0));
+      else
+        b.temperature = f["temperature"].number(0, atLeast(0));
+      if (b.shape == "box") {
+        const Box box = readBox(f);
+        b.lower = box.lower;
+        b.upper = box.upper;
+        requireInsideDomain(f, b.lower, b.upper);
+      } else if (b.shape == "sphere") {
+        b.center = f["center"].vector(dim());
+        b.radius = f["radius"].number(positive());
+        Vector lo = b.center, hi = b.center;
+        for (std::size_t a = 0; a < dim(); ++a) lo[a] -= b.radius, hi[a] += b.radius;
+        requireInsideDomain(f, lo, hi);
+      } else {
+        readParticleFile(f["path"], b);
+      }
+      if (b.shape != "file") readLattice(f, b);
+      s_.bodies.push_back(b);
+    }
+  }
+
+  void readLattice(const Field& f, BodySpec& b) const {
+    const Field ppc = f["particles_per_cell"];
+    b.particles_per_cell = ppc.integer(1 << s_.dimension, atLeast(1));
+    const long k = std::lround(std::pow(b.particles_per_cell, 1.0 / s_.dimension));
+    if (std::lround(std::pow(k, s_.dimension)) != b.particles_per_cell)
+      ppc.fail("must be n^" + std::to_string(s_.dimension) + " for a whole n (particles sit on an n^" +
+               std::to_string(s_.dimension) + " lattice per cell), e.g. " +
+               std::to_string(1L << s_.dimension) + " or " + std::to_string(std::lround(std::pow(3, s_.dimension))));
+    b.jitter = f["jitter"].flag(false);
+  }
+
+  // Relative to the scene file's folder, so a scene and its particle files move together.
+  void readParticleFile(const Field& p, BodySpec& b) const {
+    std::filesystem::path path = p.text();
+    if (path.is_relative()) path = std::filesystem::path(s_.file).parent_path() / path;
+    b.path = path.lexically_normal().string();
+    std::ifstream in(path);
+    if (!std::filesystem::is_regular_file(path) || !in)
+      p.fail("cannot read particle file '" + b.path +
+             "' (a relative path is taken from the scene file's folder)");
+  }
+
+  WallSpec readWall(const Field& w, WallSpec wall) const {
+    w.keys(keysOf("boundaries.*"));
+    const Names& types = choicesOf("boundaries.*.type");
+    if (w.has("type")) wall.type = static_cast<WallType>(indexIn(types, w["type"].choice(types)));
+    wall.friction = w["friction"].number(wall.friction, atLeast(0));
+    const Field t = w["temperature"], q = w["heat_flux"];
+    requireEffect(t, Effect::Heat);
+    requireEffect(q, Effect::Heat);
+    if (t.present() && q.present()) q.fail("give temperature or heat_flux on a wall, not both");
+    if (t.present() || q.present()) {  // replaces the inherited heat condition
+      wall.temperature = t.maybeNumber(positive());
+      wall.heat_flux = q.maybeNumber();
+    }
+    return wall;
+  }
+
+  void readBoundaries() {
+    const Field b = root_["boundaries"];
+    Names allowed = {"default", "cells"};
+    allowed.insert(allowed.begin() + 1, kWallNames.begin(), kWallNames.begin() + 2 * s_.dimension);
+    for (std::size_t i = 2 * dim(); i < kWallNames.size(); ++i)
+      if (b.has(kWallNames[i])) b[kWallNames[i]].fail("a z wall exists only when dimension is 3");
+    b.keys(allowed);
+    const WallSpec fallback = readWall(b["default"], WallSpec());
+    for (std::size_t i = 0; i < s_.walls.size(); ++i)
+      s_.walls[i] = i < 2 * dim() ? readWall(b[kWallNames[i]], fallback) : fallback;
+    s_.boundary_cells = b["cells"].integer(2, interval(1, 64, false, false));
+  }
+
+  void readHeat() {
+    const Field h = root_["heat"];
+    requireEffect(h, Effect::Heat);
+    h.keys(keysOf("heat"));
+    HeatSpec& heat = s_.heat;
+    heat.integrator = h["integrator"].choice(heat.integrator, choicesOf("heat.integrator"));
+    heat.transfer = h["transfer"].choice(heat.transfer, choicesOf("heat.transfer"));
+    heat.flip_blend = h["flip_blend"].number(heat.flip_blend, interval(0, 1, false, false));
+    heat.operator_type = h["operator"].choice(heat.operator_type, choicesOf("heat.operator"));
+    heat.dt = h["dt"].number(heat.dt, atLeast(0));
+    for (const Field& f : h["sources"].items()) {
+      f.keys(keysOf("heat.sources[]"));
+      const Box box = readBox(f);
+      heat.sources.push_back({box.lower, box.upper, f["power_density"].number()});
+    }
+    for (const Field& f : h["fixed"].items()) {
+      f.keys(keysOf("heat.fixed[]"));
+      const Box box = readBox(f);
+      heat.fixed.push_back({box.lower, box.upper, f["temperature"].number(positive())});
+    }
+  }
+
+  void readOutput() {
+    const Field o = root_["output"];
+    o.keys(keysOf("output"));
+    s_.output_directory = o["directory"].text(s_.output_directory);
+    s_.write_output = o["write"].flag(s_.write_output);
+    s_.checkpoint_every_frames =
+        o["checkpoint_every_frames"].integer(0, atLeast(0));
+    const Field p = root_["parallel"];
+    p.keys(keysOf("parallel"));
+    s_.partitioner = p["partitioner"].choice(s_.partitioner, choicesOf("parallel.partitioner"));
+    s_.rebalance_threshold = p["rebalance_threshold"].number(s_.rebalance_threshold, atLeast(1));
+    s_.seed = static_cast<unsigned>(root_["seed"].integer(1, atLeast(0)));
+  }
+
+  const Field root_;
+  Scene s_;
+};
+
+}  // namespace
+
+const char* effectName(Effect e) { return effectNames().at(static_cast<std::size_t>(e)).c_str(); }
+
+const std::vector<std::string>& effectNames() {
+  static const std::vector<std::string> names = {"mechanics",         "gravity",        "plasticity",
+                                                 "heat",              "phase_change",   "thermal_expansion",
+                                                 "plastic_heating"};
+  return names;
+}
+
+const SceneSchema& sceneSchema() {
+  static const SceneSchema schema = buildSchema();
+  return schema;
+}
+
+Scene parseScene(const std::string& yaml, const std::string& name) {
+  YAML::Node doc;
+  try {
+    doc = YAML::Load(yaml);
+  } catch (const YAML::ParserException& e) {
+    yamlcheck::fail(name, e.mark.line >= 0 ? e.mark.line + 1 : 1, "", "YAML syntax error: " + e.msg);
+  }
+  try {
+    return SceneReader(Field::root(doc, name), name).read();
+  } catch (const YAML::Exception& e) {  // a check we missed must still say where
+    yamlcheck::fail(name, e.mark.line >= 0 ? e.mark.line + 1 : 1, "", e.msg);
+  }
+}
+
+Scene loadScene(const std::string& path) {
+  std::ifstream in(path);
+  if (!std::filesystem::is_regular_file(path) || !in)
+    throw InputError(path + ": cannot read the scene file (missing, not a file, or not readable)");
+  std::stringstream text;
+  text << in.rdbuf();
+  return parseScene(text.str(), path);
+}
+
+std::string describe(const Scene& s) {
+  std::ostringstream o;
+  const std::size_t D = static_cast<std::size_t>(s.dimension);
+  o << "scene " << s.file << "\n";
+  o << "  dimension   " << s.dimension << "\n";
+  long long nodes = 1;
+  std::string per_axis;
+  for (std::size_t a = 0; a < D; ++a) {
+    const long long n = std::llround((s.upper[a] - s.lower[a]) / s.dx) + 1;
+    nodes *= n;
+    per_axis += (a ? " x " : "") + std::to_string(n);
+  }
+  o << "  domain      " << fmt(s.lower) << " .. " << fmt(s.upper) << " m, dx " << fmt(s.dx) << " m\n";
+  o << "  grid        " << per_axis << " = " << nodes << " nodes (at most), blocks of " << s.block_size
+    << "^" << s.dimension << " nodes\n";
+  o << "  kernel      " << choicesOf("kernel").at(static_cast<int>(s.kernel) - 1) << "\n";
+  o << "  time        end " << fmt(s.end_time) << " s, " << s.frames << " frames (every "
+    << fmt(s.end_time / s.frames) << " s), cfl " << fmt(s.cfl) << ", dt in [" << fmt(s.dt_min)
+    << ", " << fmt(s.dt_max) << "] s\n";
+  Names on, off;
+  for (std::size_t i = 0; i < effectNames().size(); ++i)
+    (s.has(static_cast<Effect>(i)) ? on : off).push_back(effectNames()[i]);
+  o << "  effects on  " << (on.empty() ? "(none)" : yamlcheck::join(on)) << "\n";
+  o << "  effects off " << (off.empty() ? "(none)" : yamlcheck::join(off)) << "\n";
+  o << "  gravity     " << fmt(s.gravity) << " m/s^2\n";
+
+  o << "materials (" << s.materials.size() << ")\n";
+  for (std::size_t i = 0; i < s.materials.size(); ++i) {
+    const MaterialSpec& m = s.materials[i];
+    o << "  [" << i << "] " << m.name << ": " << m.model << (isSand(m.model) ? " (sand)" : "")
+      << ", density " << fmt(m.density) << " kg/m^3\n";
+    if (s.has(Effect::Mechanics))
+      o << "      mu " << fmt(m.mu) << " Pa, lambda " << fmt(m.lambda) << " Pa\n";
+    if (m.friction_angle_deg) o << "      friction angle " << fmt(*m.friction_angle_deg) << " deg\n";
+    if (m.alpha) o << "      Drucker-Prager alpha " << fmt(*m.alpha) << "\n";
+    if (s.has(Effect::Heat))
+      o << "      specific heat " << fmt(m.specific_heat) << " J/(kg K), conductivity "
+        << fmt(m.conductivity) << " W/(m K)\n";
+    if (m.expansion_coefficient)
+      o << "      expansion " << fmt(*m.expansion_coefficient) << " 1/K from "
+        << fmt(m.reference_temperature.value_or(0)) << " K\n";
+    if (m.taylor_quinney) o << "      Taylor-Quinney " << fmt(*m.taylor_quinney) << "\n";
+    if (m.melting_temperature)
+      o << "      melts at " << fmt(*m.melting_temperature) << " K, latent heat "
+        << fmt(m.latent_heat.value_or(0)) << " J/kg, melted mu x" << fmt(m.melted_mu_factor) << "\n";
+    for (const auto& [q, t] : m.tables)
+      o << "      table " << q << ": " << t.temperature.size() << " points over " << fmt(t.temperature.front())
+        << " .. " << fmt(t.temperature.back()) << " K\n";
+  }
+
+  o << "bodies (" << s.bodies.size() << ")\n";
+  for (std::size_t i = 0; i < s.bodies.size(); ++i) {
+    const BodySpec& b = s.bodies[i];
+    o << "  [" << i << "] " << b.shape << " ";
+    if (b.shape == "box") o << fmt(b.lower) << " .. " << fmt(b.upper);
+    if (b.shape == "sphere") o << "center " << fmt(b.center) << " radius " << fmt(b.radius);
+    if (b.shape == "file") o << b.path;
+    o << ", material " << b.material;
+    if (b.shape != "file")
+      o << ", " << b.particles_per_cell << " particles/cell" << (b.jitter ? " jittered" : "");
+    o << ", velocity " << fmt(b.velocity) << " m/s";
+    if (s.has(Effect::Heat)) o << ", temperature " << fmt(b.temperature) << " K";
+    o << "\n";
+  }
+
+  o << "boundaries (" << s.boundary_cells << " cells)\n";
+  const Names& types = choicesOf("boundaries.*.type");
+  for (std::size_t i = 0; i < 2 * D; ++i) {
+    const WallSpec& w = s.walls[i];
+    o << "  " << kWallNames[i] << "  " << types.at(static_cast<int>(w.type));
+    if (w.type != WallType::Sticky) o << ", friction " << fmt(w.friction);
+    if (s.has(Effect::Heat))
+      o << (w.temperature   ? ", temperature " + fmt(*w.temperature) + " K"
+            : w.heat_flux ? ", heat flux " + fmt(*w.heat_flux) + " W/m^2"
+                          : ", insulated");
+    o << "\n";
+  }
+
+  if (s.has(Effect::Heat)) {
+    const HeatSpec& h = s.heat;
+    o << "heat\n  integrator " << h.integrator << ", transfer " << h.transfer;
+    if (h.transfer == "blend") o << " (flip " << fmt(h.flip_blend) << ")";
+    o << ", operator " << h.operator_type << ", dt "
+      << (h.dt > 0 ? fmt(h.dt) + " s" : "from time step control") << "\n";
+    for (const auto& src : h.sources)
+      o << "  source " << fmt(src.lower) << " .. " << fmt(src.upper) << ": " << fmt(src.power_density) << " W/m^3\n";
+    for (const auto& f : h.fixed)
+      o << "  fixed " << fmt(f.lower) << " .. " << fmt(f.upper) << ": " << fmt(f.temperature) << " K\n";
+  }
+
+  o << "output\n  " << (s.write_output ? "writes to " + s.output_directory : std::string("writes nothing"))
+    << ", checkpoint "
+    << (s.checkpoint_every_frames > 0 ? "every " + std::to_string(s.checkpoint_every_frames) + " frames"
+                                      : std::string("only on request"))
+    << "\n";
+  o << "parallel\n  partitioner " << s.partitioner << ", rebalance above " << fmt(s.rebalance_threshold)
+    << " (max/mean cost)\nseed " << s.seed << "\n";
+  return o.str();
+}
+
+}  // namespace caldera
