@@ -7,7 +7,10 @@
 #include "io/scene.hpp"
 #include "particles/particles.hpp"
 
+#include <petscksp.h>
+
 #include <memory>
+#include <vector>
 
 namespace caldera {
 
@@ -34,6 +37,19 @@ class HeatConduction {
 
   // Total thermal energy sum_p m_p c_p theta_p over all ranks.
   double thermalEnergy() const;
+
+  // For tests and benchmarks. Builds the geometry for `grid` (as advance() with moved = true would)
+  // and returns the operator coefM * M/dt + coefH * H on the free nodes: an MPIAIJ matrix, or the
+  // MATSHELL with heat.operator = matrix_free. Owned by this object, valid until the next call.
+  ::Mat operatorMatrix(const BlockGrid<D>& grid, double coefM, double coefH, double dt);
+  // The free unknowns owned by this rank after the last geometry: global row, node coordinates, M_i.
+  struct Unknown {
+    PetscInt row;
+    IVec<D> node;
+    double thermalMass;
+  };
+  std::vector<Unknown> unknowns() const;
+  KSP solver() const;  // the "-heat_" KSP
 
  private:
   struct Impl;

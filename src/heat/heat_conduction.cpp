@@ -1,0 +1,676 @@
+// Implicit heat conduction (spec section 1). See heat_conduction.hpp and docs/heat.md.
+//
+// Per geometry (first call, or whenever particles moved):
+//   P2G of [M_i, fixed mass, fixed mass * theta, H_ii, heat input] -> halo sum -> node state
+//   (inactive / free / prescribed) -> global numbering of the free nodes -> H per node pair ->
+//   MPIAIJ by COO (or the MATSHELL) -> lifting H_FD theta_D of the prescribed nodes.
+// Per step: P2G of energy -> theta_i^n -> right-hand side -> KSP solve -> G2P (PIC/FLIP/blend).
+#include "heat/heat_conduction.hpp"
+
+#include "core/error.hpp"
+#include "core/petsc_check.hpp"
+#include "transfer/stencil.hpp"
+
+#include <petscksp.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+namespace caldera {
+namespace {
+
+double now() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+template <int D>
+Vec<D> toVec(const Vector& v) {
+  Vec<D> r = Vec<D>::Zero();
+  for (int a = 0; a < D && a < static_cast<int>(v.size()); ++a) r[a] = v[a];
+  return r;
+}
+
+template <int D>
+bool insideBox(const Vec<D>& x, const Vector& lo, const Vector& hi) {
+  for (int a = 0; a < D; ++a)
+    if (x[a] < lo[a] || x[a] > hi[a]) return false;
+  return true;
+}
+
+// Node states after the geometry pass.
+enum NodeState : int { kInactive = -1, kFree = 0, kPrescribed = 1 };
+
+}  // namespace
+
+template <int D>
+struct HeatConduction<D>::Impl {
+  MPI_Comm comm;
+  int rank = 0, ranks = 1;
+  Scene scene;
+  Particles<D>& P;
+  FieldId T, Tprev = -1;
+  int order = 2;
+  double flipWeight = 1;  // 1 = FLIP, 0 = PIC
+  enum class Integrator { BackwardEuler, BDF2, CrankNicolson } integrator = Integrator::BackwardEuler;
+  bool matrixFree = false;
+
+  // What the current geometry was built for.
+  const BlockGrid<D>* grid = nullptr;
+  std::size_t L = 0, O = 0, np = 0;
+  bool haveGeometry = false;
+
+  // Per particle (geometry): m_p c_p, kappa_p V_p, fixed region temperature (NaN if none).
+  std::vector<double> mc, kv, fixedT;
+  // Per local node.
+  std::vector<double> M, Hdiag, source, prescribed, gid;
+  std::vector<int> state;
+  std::vector<double> theta, thetaNew, work, work2;  // node temperatures and scratch
+  std::vector<double> lift;                           // (H_FD theta_D) on owned nodes
+  bool hasPrescribed = false;
+  // Unknowns: owned free nodes, numbered first .. first + nLocal - 1.
+  std::vector<PetscInt> freeOwned;
+  PetscInt nLocal = 0, nGlobal = 0, first = 0;
+
+  // Assembled operator: COO entries [H pairs..., mass diagonal of owned free rows].
+  std::vector<PetscInt> cooI, cooJ;
+  std::vector<PetscScalar> hval, cooVal;
+  std::size_t nH = 0;
+  std::vector<double> slotVal;
+  std::vector<int> slotCol;
+
+  ::Mat A = nullptr;
+  ::Vec x = nullptr, b = nullptr;
+  KSP ksp = nullptr;
+  double coefM = -1, coefH = -1, matDt = -1;  // what A currently holds: coefM M/dt + coefH H
+  std::vector<PetscReal> history;
+
+  // Time history for BDF2.
+  bool haveHistory = false;
+  double lastDt = 0;
+
+  Impl(MPI_Comm c, const Scene& s, Particles<D>& p, FieldId t) : comm(c), scene(s), P(p), T(t) {
+    CALDERA_MPI(MPI_Comm_rank(comm, &rank));
+    CALDERA_MPI(MPI_Comm_size(comm, &ranks));
+    order = static_cast<int>(scene.kernel);
+    const auto& h = scene.heat;
+    if (h.integrator == "backward_euler") integrator = Integrator::BackwardEuler;
+    else if (h.integrator == "bdf2") integrator = Integrator::BDF2;
+    else if (h.integrator == "crank_nicolson") integrator = Integrator::CrankNicolson;
+    else throw InputError("heat.integrator: unknown '" + h.integrator + "'; allowed: backward_euler, bdf2, crank_nicolson");
+    if (h.transfer == "pic") flipWeight = 0;
+    else if (h.transfer == "flip") flipWeight = 1;
+    else if (h.transfer == "blend") flipWeight = h.flip_blend;
+    else throw InputError("heat.transfer: unknown '" + h.transfer + "'; allowed: pic, flip, blend");
+    if (h.operator_type == "matrix_free") matrixFree = true;
+    else if (h.operator_type != "assembled")
+      throw InputError("heat.operator: unknown '" + h.operator_type + "'; allowed: assembled, matrix_free");
+    // BDF2 needs theta_p^{n-1}; as a particle field it migrates and is checkpointed with the rest.
+    if (integrator == Integrator::BDF2) Tprev = P.add("temperature_previous", 1, FieldKind::Real, "K");
+
+    CALDERA_PETSC(KSPCreate(comm, &ksp));
+    CALDERA_PETSC(KSPSetOptionsPrefix(ksp, "heat_"));
+    CALDERA_PETSC(KSPSetType(ksp, KSPCG));
+    PC pc;
+    CALDERA_PETSC(KSPGetPC(ksp, &pc));
+    CALDERA_PETSC(PCSetType(pc, PCJACOBI));
+    // 1e-10 relative to ||b|| in the true residual norm: the energy error of a step is
+    // dt * sum(r) <= rtol * ~E, so 100 insulated steps conserve energy to ~1e-8 relative.
+    CALDERA_PETSC(KSPSetTolerances(ksp, 1e-10, 1e-50, PETSC_DEFAULT, 10000));
+    CALDERA_PETSC(KSPSetNormType(ksp, KSP_NORM_UNPRECONDITIONED));
+    CALDERA_PETSC(KSPSetInitialGuessNonzero(ksp, PETSC_TRUE));  // theta^n is a good first guess
+    CALDERA_PETSC(KSPSetFromOptions(ksp));
+    PetscInt maxit;
+    CALDERA_PETSC(KSPGetTolerances(ksp, nullptr, nullptr, nullptr, &maxit));
+    history.assign(std::min<PetscInt>(maxit, 100000) + 1, 0);
+    CALDERA_PETSC(KSPSetResidualHistory(ksp, history.data(), static_cast<PetscInt>(history.size()), PETSC_TRUE));
+  }
+
+  ~Impl() {
+    if (A) MatDestroy(&A);
+    if (x) VecDestroy(&x);
+    if (b) VecDestroy(&b);
+    if (ksp) KSPDestroy(&ksp);
+  }
+
+  int material(std::size_t p) const { return static_cast<int>(P.data(P.material)[p]); }
+
+  // ---------------------------------------------------------------------------------------------
+  // Geometry: thermal mass, node states, numbering, operator.
+  template <class K>
+  void geometry(const BlockGrid<D>& g) {
+    grid = &g;
+    L = g.localNodes();
+    O = g.ownedNodes();
+    np = P.size();
+    const Vec<D>* xp = P.template as<Vec<D>>(P.x);
+    const double* m = P.data(P.mass);
+    const double* V0 = P.data(P.volume0);
+    const int Fid = P.find("F");
+    const Mat<D>* F = Fid >= 0 ? P.template as<Mat<D>>(Fid) : nullptr;
+    const int* block = g.particleBlock().data();
+
+    // Per-particle coefficients. V_p = det(F) V0 when mechanics deforms the body.
+    mc.resize(np);
+    kv.resize(np);
+    fixedT.assign(np, std::numeric_limits<double>::quiet_NaN());
+    std::vector<double> Vp(np), input(np, 0.0);
+    for (std::size_t p = 0; p < np; ++p) {
+      const auto& mat = scene.materials.at(material(p));
+      Vp[p] = F ? F[p].determinant() * V0[p] : V0[p];
+      mc[p] = m[p] * mat.specific_heat;
+      kv[p] = mat.conductivity * Vp[p];
+      for (const auto& r : scene.heat.fixed)
+        if (insideBox<D>(xp[p], r.lower, r.upper)) fixedT[p] = r.temperature;
+      for (const auto& s : scene.heat.sources)
+        if (insideBox<D>(xp[p], s.lower, s.upper)) input[p] += s.power_density * Vp[p];
+    }
+    // Wall fluxes enter through the outermost particle layer facing the wall: a particle of
+    // spacing s_p = V_p^(1/D) whose centre lies within s_p of the body's face gets eta * V_p / s_p
+    // (its face area), spread by its own weights: h_i = sum_p N_i eta a_p.
+    for (int w = 0; w < 2 * D; ++w) {
+      const auto& flux = scene.walls[w].heat_flux;
+      if (!flux || *flux == 0) continue;
+      const int a = w / 2;
+      const bool upper = w % 2;
+      double face = upper ? -std::numeric_limits<double>::max() : std::numeric_limits<double>::max();
+      for (std::size_t p = 0; p < np; ++p) {
+        const double s = std::pow(Vp[p], 1.0 / D);
+        face = upper ? std::max(face, xp[p][a] + 0.5 * s) : std::min(face, xp[p][a] - 0.5 * s);
+      }
+      CALDERA_MPI(MPI_Allreduce(MPI_IN_PLACE, &face, 1, MPI_DOUBLE, upper ? MPI_MAX : MPI_MIN, comm));
+      for (std::size_t p = 0; p < np; ++p) {
+        const double s = std::pow(Vp[p], 1.0 / D);
+        const bool layer = upper ? xp[p][a] > face - s : xp[p][a] < face + s;
+        if (layer) input[p] += *flux * Vp[p] / s;
+      }
+    }
+
+    // P2G of [M, fixed mass, fixed mass * theta, H_ii, heat input].
+    constexpr int C = 5;
+    work.assign(L * C, 0.0);
+    Stencil<D, K> st;
+    for (std::size_t p = 0; p < np; ++p) {
+      st.compute(g, xp[p], block[p]);
+      const bool fixed = !std::isnan(fixedT[p]);
+      for (int s = 0; s < st.size; ++s) {
+        double* n = work.data() + static_cast<std::size_t>(st.node[s]) * C;
+        const double w = st.weight[s];
+        n[0] += w * mc[p];
+        if (fixed) {
+          n[1] += w * mc[p];
+          n[2] += w * mc[p] * fixedT[p];
+        }
+        n[3] += kv[p] * st.gradient[s].squaredNorm();
+        n[4] += w * input[p];
+      }
+    }
+    g.sumGhostsToOwners(work.data(), C);
+
+    // Node states on owned nodes; prescribed temperatures from walls first, then fixed regions
+    // (a node is held when fixed particles carry at least half of its thermal mass).
+    M.assign(L, 0.0);
+    Hdiag.assign(L, 0.0);
+    source.assign(L, 0.0);
+    state.assign(L, kInactive);
+    prescribed.assign(L, 0.0);
+    const auto& lat = g.lattice();
+    const int layer = scene.boundary_cells;
+    freeOwned.clear();
+    int anyPrescribed = 0;
+    for (std::size_t i = 0; i < O; ++i) {
+      const double* n = work.data() + i * C;
+      M[i] = n[0];
+      Hdiag[i] = n[3];
+      source[i] = n[4];
+      if (!(n[0] > 0)) continue;
+      state[i] = kFree;
+      const IVec<D> c = g.nodeCoords(i);
+      for (int a = 0; a < D && state[i] == kFree; ++a) {
+        const auto& lo = scene.walls[2 * a].temperature;
+        const auto& hi = scene.walls[2 * a + 1].temperature;
+        if (lo && c[a] < layer) { state[i] = kPrescribed; prescribed[i] = *lo; }
+        else if (hi && c[a] > lat.nodes[a] - 1 - layer) { state[i] = kPrescribed; prescribed[i] = *hi; }
+      }
+      if (state[i] == kFree && n[1] >= 0.5 * n[0]) {
+        state[i] = kPrescribed;
+        prescribed[i] = n[2] / n[1];
+      }
+      if (state[i] == kFree) freeOwned.push_back(static_cast<PetscInt>(i));
+      else anyPrescribed = 1;
+    }
+    CALDERA_MPI(MPI_Allreduce(MPI_IN_PLACE, &anyPrescribed, 1, MPI_INT, MPI_MAX, comm));
+    hasPrescribed = anyPrescribed;
+    nLocal = static_cast<PetscInt>(freeOwned.size());
+    first = 0;
+    CALDERA_MPI(MPI_Exscan(&nLocal, &first, 1, MPIU_INT, MPI_SUM, comm));
+    if (rank == 0) first = 0;
+    CALDERA_MPI(MPI_Allreduce(&nLocal, &nGlobal, 1, MPIU_INT, MPI_SUM, comm));
+
+    // Ghosts learn state, prescribed value, thermal mass and global id from their owners.
+    constexpr int G = 4;
+    work.assign(L * G, 0.0);
+    for (std::size_t i = 0; i < O; ++i) {
+      work[i * G + 0] = state[i];
+      work[i * G + 1] = prescribed[i];
+      work[i * G + 2] = M[i];
+      work[i * G + 3] = -1;
+    }
+    for (PetscInt k = 0; k < nLocal; ++k) work[freeOwned[k] * G + 3] = static_cast<double>(first + k);
+    g.copyOwnersToGhosts(work.data(), G);
+    gid.assign(L, -1);
+    for (std::size_t i = 0; i < L; ++i) {
+      state[i] = static_cast<int>(work[i * G + 0]);
+      prescribed[i] = work[i * G + 1];
+      M[i] = work[i * G + 2];
+      gid[i] = work[i * G + 3];
+    }
+
+    // Lifting of the prescribed values: (H theta_D) restricted to free rows, cached.
+    lift.assign(O, 0.0);
+    if (hasPrescribed) {
+      work2.assign(L, 0.0);
+      for (std::size_t i = 0; i < L; ++i)
+        if (state[i] == kPrescribed) work2[i] = prescribed[i];
+      applyH<K>(work2.data(), work.data());
+      for (std::size_t i = 0; i < O; ++i) lift[i] = state[i] == kFree ? work[i] : 0.0;
+    }
+
+    if (matrixFree) buildShell();
+    else assemble<K>();
+    haveGeometry = true;
+  }
+
+  // H per node pair, accumulated locally (slot = offset of j from i) so a 3D quadratic particle
+  // costs no 729 COO entries; then one COO entry per (free i, free j) pair that has a value.
+  template <class K>
+  void assemble() {
+    constexpr int W = K::width, R = 2 * W - 1;
+    constexpr int S2 = D == 2 ? R * R : R * R * R;
+    Stencil<D, K> st;
+    constexpr int S = Stencil<D, K>::size;
+    int slot[S][S];
+    for (int s = 0; s < S; ++s)
+      for (int t = 0; t < S; ++t) {
+        int ss = s, tt = t, idx = 0, stride = 1;
+        for (int a = 0; a < D; ++a) {
+          idx += ((tt % W) - (ss % W) + W - 1) * stride;
+          ss /= W;
+          tt /= W;
+          stride *= R;
+        }
+        slot[s][t] = idx;
+      }
+    slotVal.assign(L * S2, 0.0);
+    slotCol.assign(L * S2, -1);
+    const Vec<D>* xp = P.template as<Vec<D>>(P.x);
+    const int* block = grid->particleBlock().data();
+    for (std::size_t p = 0; p < np; ++p) {
+      st.compute(*grid, xp[p], block[p]);
+      for (int s = 0; s < S; ++s) {
+        const int i = st.node[s];
+        if (state[i] != kFree) continue;
+        const Vec<D> gs = kv[p] * st.gradient[s];
+        double* row = slotVal.data() + static_cast<std::size_t>(i) * S2;
+        int* col = slotCol.data() + static_cast<std::size_t>(i) * S2;
+        for (int t = 0; t < S; ++t) {
+          const int j = st.node[t];
+          if (state[j] != kFree) continue;  // prescribed columns are lifted to the right-hand side
+          row[slot[s][t]] += gs.dot(st.gradient[t]);
+          col[slot[s][t]] = j;
+        }
+      }
+    }
+    std::vector<PetscInt> I, J;
+    std::vector<PetscScalar> V;
+    I.reserve(L * 4);
+    for (std::size_t i = 0; i < L; ++i) {
+      if (state[i] != kFree) continue;
+      const PetscInt gi = static_cast<PetscInt>(gid[i]);
+      for (int k = 0; k < S2; ++k) {
+        const int j = slotCol[i * S2 + k];
+        if (j < 0) continue;
+        I.push_back(gi);
+        J.push_back(static_cast<PetscInt>(gid[j]));
+        V.push_back(slotVal[i * S2 + k]);
+      }
+    }
+    std::vector<double>().swap(slotVal);  // scratch: free it before PETSc allocates the matrix
+    std::vector<int>().swap(slotCol);
+    nH = I.size();
+    for (PetscInt k = 0; k < nLocal; ++k) {
+      I.push_back(first + k);
+      J.push_back(first + k);
+    }
+    hval = std::move(V);
+    // Reuse the matrix (and its communication pattern) when the pattern is unchanged.
+    const bool samePattern = A && I == cooI && J == cooJ;
+    if (!samePattern) {
+      if (A) CALDERA_PETSC(MatDestroy(&A));
+      if (x) CALDERA_PETSC(VecDestroy(&x));
+      if (b) CALDERA_PETSC(VecDestroy(&b));
+      CALDERA_PETSC(MatCreate(comm, &A));
+      CALDERA_PETSC(MatSetSizes(A, nLocal, nLocal, nGlobal, nGlobal));
+      CALDERA_PETSC(MatSetType(A, MATAIJ));
+      CALDERA_PETSC(MatSetOptionsPrefix(A, "heat_"));
+      CALDERA_PETSC(MatSetFromOptions(A));
+      cooI = std::move(I);
+      cooJ = std::move(J);
+      // PETSc may reorder its copies; ours stay to compare the next pattern against.
+      std::vector<PetscInt> ci(cooI), cj(cooJ);
+      CALDERA_PETSC(MatSetPreallocationCOO(A, static_cast<PetscCount>(ci.size()), ci.data(), cj.data()));
+      CALDERA_PETSC(MatSetOption(A, MAT_SYMMETRIC, PETSC_TRUE));
+      CALDERA_PETSC(MatSetOption(A, MAT_SPD, PETSC_TRUE));
+      CALDERA_PETSC(MatCreateVecs(A, &x, &b));
+      CALDERA_PETSC(KSPSetOperators(ksp, A, A));
+    }
+    coefM = coefH = matDt = -1;  // values must be (re)set
+  }
+
+  static PetscErrorCode shellMult(::Mat S, ::Vec in, ::Vec out) {
+    PetscFunctionBeginUser;
+    Impl* self;
+    PetscCall(MatShellGetContext(S, &self));
+    try {
+      PetscCall(self->multShell(in, out));
+    } catch (const std::exception& e) {
+      SETERRQ(PETSC_COMM_SELF, PETSC_ERR_LIB, "%s", e.what());
+    }
+    PetscFunctionReturn(0);
+  }
+  static PetscErrorCode shellDiagonal(::Mat S, ::Vec d) {
+    PetscFunctionBeginUser;
+    Impl* self;
+    PetscCall(MatShellGetContext(S, &self));
+    PetscScalar* v;
+    PetscCall(VecGetArray(d, &v));
+    for (PetscInt k = 0; k < self->nLocal; ++k) {
+      const PetscInt i = self->freeOwned[k];
+      v[k] = self->coefM * self->M[i] / self->matDt + self->coefH * self->Hdiag[i];
+    }
+    PetscCall(VecRestoreArray(d, &v));
+    PetscFunctionReturn(0);
+  }
+  PetscErrorCode multShell(::Vec in, ::Vec out) {
+    PetscFunctionBeginUser;
+    const PetscScalar* xi;
+    PetscCall(VecGetArrayRead(in, &xi));
+    work2.assign(L, 0.0);
+    if (work.size() < L) work.resize(L);
+    for (PetscInt k = 0; k < nLocal; ++k) work2[freeOwned[k]] = xi[k];
+    PetscCall(VecRestoreArrayRead(in, &xi));
+    grid->copyOwnersToGhosts(work2.data(), 1);
+    withKernel(order, [&](auto k) { applyH<decltype(k)>(work2.data(), work.data()); });
+    PetscScalar* y;
+    PetscCall(VecGetArray(out, &y));
+    for (PetscInt k = 0; k < nLocal; ++k) {
+      const PetscInt i = freeOwned[k];
+      y[k] = coefH * work[i] + coefM * M[i] / matDt * work2[i];
+    }
+    PetscCall(VecRestoreArray(out, &y));
+    PetscFunctionReturn(0);
+  }
+
+  void buildShell() {
+    PetscInt rows = -1;
+    if (A) CALDERA_PETSC(MatGetLocalSize(A, &rows, nullptr));
+    PetscInt grows = -1;
+    if (A) CALDERA_PETSC(MatGetSize(A, &grows, nullptr));
+    if (!A || rows != nLocal || grows != nGlobal) {
+      if (A) CALDERA_PETSC(MatDestroy(&A));
+      if (x) CALDERA_PETSC(VecDestroy(&x));
+      if (b) CALDERA_PETSC(VecDestroy(&b));
+      CALDERA_PETSC(MatCreateShell(comm, nLocal, nLocal, nGlobal, nGlobal, this, &A));
+      CALDERA_PETSC(MatShellSetOperation(A, MATOP_MULT, (void (*)(void))shellMult));
+      CALDERA_PETSC(MatShellSetOperation(A, MATOP_MULT_TRANSPOSE, (void (*)(void))shellMult));
+      CALDERA_PETSC(MatShellSetOperation(A, MATOP_GET_DIAGONAL, (void (*)(void))shellDiagonal));
+      CALDERA_PETSC(MatSetOption(A, MAT_SYMMETRIC, PETSC_TRUE));
+      CALDERA_PETSC(MatCreateVecs(A, &x, &b));
+      CALDERA_PETSC(KSPSetOperators(ksp, A, A));
+    }
+    coefM = coefH = matDt = -1;
+  }
+
+  // out = H in on local nodes (in valid on ghosts; out summed onto owners). Nodes that are not
+  // in `state` are skipped on both sides.
+  template <class K>
+  void applyH(const double* in, double* out) {
+    std::fill(out, out + L, 0.0);
+    const Vec<D>* xp = P.template as<Vec<D>>(P.x);
+    const int* block = grid->particleBlock().data();
+    Stencil<D, K> st;
+    for (std::size_t p = 0; p < np; ++p) {
+      st.compute(*grid, xp[p], block[p]);
+      Vec<D> gp = Vec<D>::Zero();
+      for (int s = 0; s < st.size; ++s)
+        if (state[st.node[s]] != kInactive) gp += in[st.node[s]] * st.gradient[s];
+      gp *= kv[p];
+      for (int s = 0; s < st.size; ++s)
+        if (state[st.node[s]] != kInactive) out[st.node[s]] += st.gradient[s].dot(gp);
+    }
+    grid->sumGhostsToOwners(out, 1);
+  }
+
+  void setCoefficients(double cM, double cH, double dt) {
+    if (cM == coefM && cH == coefH && dt == matDt) return;
+    coefM = cM;
+    coefH = cH;
+    matDt = dt;
+    if (matrixFree) {
+      // Assembly bumps the operator's state, so the PC (the Jacobi diagonal) is rebuilt.
+      CALDERA_PETSC(MatAssemblyBegin(A, MAT_FINAL_ASSEMBLY));
+      CALDERA_PETSC(MatAssemblyEnd(A, MAT_FINAL_ASSEMBLY));
+      return;
+    }
+    cooVal.resize(cooI.size());
+    for (std::size_t k = 0; k < nH; ++k) cooVal[k] = cH * hval[k];
+    for (PetscInt k = 0; k < nLocal; ++k) cooVal[nH + k] = cM * M[freeOwned[k]] / dt;
+    CALDERA_PETSC(MatSetValuesCOO(A, cooVal.data(), INSERT_VALUES));
+  }
+
+  // ---------------------------------------------------------------------------------------------
+  template <class K>
+  HeatStepReport step(const BlockGrid<D>& g, double dt, long stepNo, bool moved) {
+    HeatStepReport rep;
+    double t0 = now();
+    const bool rebuild = moved || !haveGeometry || grid != &g || L != g.localNodes() || O != g.ownedNodes() ||
+                         np != P.size();
+    if (rebuild) geometry<K>(g);
+    rep.reassembled = rebuild;
+
+    // Integrator of this step. BDF2 starts (and restarts after a dt change) with backward Euler.
+    const bool bdf2 = integrator == Integrator::BDF2 && haveHistory && dt == lastDt;
+    const bool cn = integrator == Integrator::CrankNicolson;
+    const double cM = bdf2 ? 1.5 : 1.0, cH = cn ? 0.5 : 1.0;
+
+    // P2G of the energy: theta_i^n = sum m c N theta_p / M_i (and theta_i^{n-1} for BDF2).
+    const int C = bdf2 ? 2 : 1;
+    const Vec<D>* xp = P.template as<Vec<D>>(P.x);
+    double* tp = P.data(T);
+    const double* tprev = Tprev >= 0 ? P.data(Tprev) : nullptr;
+    const int* block = g.particleBlock().data();
+    Stencil<D, K> st;
+    work.assign(L * C, 0.0);
+    for (std::size_t p = 0; p < np; ++p) {
+      st.compute(g, xp[p], block[p]);
+      for (int s = 0; s < st.size; ++s) {
+        double* n = work.data() + static_cast<std::size_t>(st.node[s]) * C;
+        n[0] += st.weight[s] * mc[p] * tp[p];
+        if (bdf2) n[1] += st.weight[s] * mc[p] * tprev[p];
+      }
+    }
+    g.sumGhostsToOwners(work.data(), C);
+    theta.assign(L, 0.0);
+    std::vector<double> thetaPrev(bdf2 ? O : 0);
+    for (std::size_t i = 0; i < O; ++i)
+      if (M[i] > 0) {
+        theta[i] = work[i * C] / M[i];
+        if (bdf2) thetaPrev[i] = work[i * C + 1] / M[i];
+      }
+
+    // Right-hand side on free owned nodes.
+    //   BE:   M/dt theta^n                         + h - H_FD theta_D
+    //   BDF2: M/dt (2 theta^n - theta^{n-1}/2)     + h - H_FD theta_D
+    //   CN:   M/dt theta^n - H_FF theta^n / 2      + h - H_FD theta_D
+    std::vector<double> half;
+    if (cn) {
+      work2.assign(L, 0.0);
+      for (std::size_t i = 0; i < O; ++i)
+        if (state[i] == kFree) work2[i] = theta[i];
+      g.copyOwnersToGhosts(work2.data(), 1);
+      half.resize(L);
+      applyH<K>(work2.data(), half.data());
+    }
+    rep.unknowns = static_cast<int>(nGlobal);
+    if (nGlobal > 0) {
+      setCoefficients(cM, cH, dt);
+      PetscScalar *bv, *xv;
+      CALDERA_PETSC(VecGetArray(b, &bv));
+      CALDERA_PETSC(VecGetArray(x, &xv));
+      for (PetscInt k = 0; k < nLocal; ++k) {
+        const PetscInt i = freeOwned[k];
+        double r = source[i] - lift[i];
+        if (bdf2) r += M[i] / dt * (2 * theta[i] - 0.5 * thetaPrev[i]);
+        else r += M[i] / dt * theta[i];
+        if (cn) r -= 0.5 * half[i];
+        bv[k] = r;
+        xv[k] = bdf2 ? 2 * theta[i] - thetaPrev[i] : theta[i];  // extrapolated first guess
+      }
+      CALDERA_PETSC(VecRestoreArray(b, &bv));
+      CALDERA_PETSC(VecRestoreArray(x, &xv));
+      double t1 = now();
+      rep.assemble_seconds = t1 - t0;
+      CALDERA_PETSC(KSPSetUp(ksp));
+      double t2 = now();
+      rep.setup_seconds = t2 - t1;
+      CALDERA_PETSC(KSPSolve(ksp, b, x));
+      rep.solve_seconds = now() - t2;
+      KSPConvergedReason reason;
+      PetscInt its;
+      PetscReal res;
+      CALDERA_PETSC(KSPGetConvergedReason(ksp, &reason));
+      CALDERA_PETSC(KSPGetIterationNumber(ksp, &its));
+      CALDERA_PETSC(KSPGetResidualNorm(ksp, &res));
+      rep.iterations = static_cast<int>(its);
+      rep.residual = res;
+      PetscReal xnorm;
+      CALDERA_PETSC(VecNorm(x, NORM_2, &xnorm));
+      if (reason < 0 || !std::isfinite(xnorm)) fail(reason, its, res, stepNo, xnorm);
+      const PetscScalar* sol;
+      CALDERA_PETSC(VecGetArrayRead(x, &sol));
+      thetaNew.assign(L, 0.0);
+      for (PetscInt k = 0; k < nLocal; ++k) thetaNew[freeOwned[k]] = sol[k];
+      CALDERA_PETSC(VecRestoreArrayRead(x, &sol));
+    } else {
+      thetaNew.assign(L, 0.0);
+      rep.assemble_seconds = now() - t0;
+    }
+    for (std::size_t i = 0; i < O; ++i)
+      if (state[i] == kPrescribed) thetaNew[i] = prescribed[i];
+    // theta^n and theta^{n+1} to the ghosts in one exchange.
+    work.assign(L * 2, 0.0);
+    for (std::size_t i = 0; i < O; ++i) {
+      work[2 * i] = theta[i];
+      work[2 * i + 1] = thetaNew[i];
+    }
+    g.copyOwnersToGhosts(work.data(), 2);
+
+    // G2P: blend of FLIP (theta_p += sum N (theta^{n+1} - theta^n)) and PIC (sum N theta^{n+1}).
+    double* tprevW = Tprev >= 0 ? P.data(Tprev) : nullptr;
+    for (std::size_t p = 0; p < np; ++p) {
+      st.compute(g, xp[p], block[p]);
+      double pic = 0, inc = 0, wsum = 0;
+      for (int s = 0; s < st.size; ++s) {
+        const int i = st.node[s];
+        if (state[i] == kInactive) continue;
+        const double w = st.weight[s];
+        pic += w * work[2 * i + 1];
+        inc += w * (work[2 * i + 1] - work[2 * i]);
+        wsum += w;
+      }
+      if (tprevW) tprevW[p] = tp[p];
+      if (!std::isnan(fixedT[p])) {
+        tp[p] = fixedT[p];
+        continue;
+      }
+      if (!(wsum > 0)) continue;  // no thermal mass around (c = 0): keep the temperature
+      tp[p] = flipWeight * (tp[p] + inc) + (1 - flipWeight) * pic / wsum;
+    }
+    haveHistory = true;
+    lastDt = dt;
+    return rep;
+  }
+
+  [[noreturn]] void fail(KSPConvergedReason reason, PetscInt its, PetscReal res, long stepNo, double xnorm) {
+    PetscInt n = 0;
+    const PetscReal* h = nullptr;
+    KSPGetResidualHistory(ksp, &h, &n);
+    std::ostringstream os;
+    os << "heat solve failed at step " << stepNo << ": ";
+    if (reason < 0) os << "KSP reason " << KSPConvergedReasons[reason] << " (" << reason << ")";
+    else os << "solution is not finite (norm " << xnorm << ")";
+    os << " after " << its << " iterations, residual " << res << "; residual history:";
+    for (PetscInt k = 0; k < n; ++k) {
+      if (n > 40 && k == 20) {
+        os << " ...";
+        k = n - 20;
+      }
+      os << ' ' << h[k];
+    }
+    throw NumericalError(os.str());
+  }
+};
+
+template <int D>
+HeatConduction<D>::HeatConduction(MPI_Comm comm, const Scene& scene, Particles<D>& particles, FieldId temperature)
+    : impl_(std::make_unique<Impl>(comm, scene, particles, temperature)) {}
+
+template <int D>
+HeatConduction<D>::~HeatConduction() = default;
+
+template <int D>
+HeatStepReport HeatConduction<D>::advance(const BlockGrid<D>& grid, double dt, long step, bool moved) {
+  if (!(dt > 0)) throw NumericalError("heat: time step must be positive, got " + std::to_string(dt));
+  return withKernel(impl_->order, [&](auto k) { return impl_->template step<decltype(k)>(grid, dt, step, moved); });
+}
+
+template <int D>
+double HeatConduction<D>::thermalEnergy() const {
+  const auto& P = impl_->P;
+  const double* m = P.data(P.mass);
+  const double* t = P.data(impl_->T);
+  double e = 0;
+  for (std::size_t p = 0; p < P.size(); ++p)
+    e += m[p] * impl_->scene.materials.at(impl_->material(p)).specific_heat * t[p];
+  CALDERA_MPI(MPI_Allreduce(MPI_IN_PLACE, &e, 1, MPI_DOUBLE, MPI_SUM, impl_->comm));
+  return e;
+}
+
+template <int D>
+::Mat HeatConduction<D>::operatorMatrix(const BlockGrid<D>& grid, double coefM, double coefH, double dt) {
+  withKernel(impl_->order, [&](auto k) { impl_->template geometry<decltype(k)>(grid); });
+  if (impl_->nGlobal > 0) impl_->setCoefficients(coefM, coefH, dt);
+  return impl_->A;
+}
+
+template <int D>
+std::vector<typename HeatConduction<D>::Unknown> HeatConduction<D>::unknowns() const {
+  std::vector<Unknown> u;
+  for (PetscInt k = 0; k < impl_->nLocal; ++k) {
+    const PetscInt i = impl_->freeOwned[k];
+    u.push_back({impl_->first + k, impl_->grid->nodeCoords(i), impl_->M[i]});
+  }
+  return u;
+}
+
+template <int D>
+KSP HeatConduction<D>::solver() const {
+  return impl_->ksp;
+}
+
+template class HeatConduction<2>;
+template class HeatConduction<3>;
+
+}  // namespace caldera

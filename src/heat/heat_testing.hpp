@@ -1,0 +1,176 @@
+// Set-up helpers for the heat tests and the heat benchmark: particles on a regular lattice, then
+// the steps the Simulation takes before a heat step (space-filling-curve partition of the
+// particles' base blocks, migration to the owners, grid activation). Not used by the Simulation.
+#pragma once
+#include "grid/block_grid.hpp"
+#include "heat/heat_conduction.hpp"
+#include "io/scene.hpp"
+#include "parallel/migration.hpp"
+#include "parallel/partition.hpp"
+#include "particles/particles.hpp"
+
+#include <functional>
+#include <map>
+#include <memory>
+
+namespace caldera::heat_testing {
+
+// A heat-only scene on [lower, upper] with one material per entry of `materials` (density,
+// specific heat, conductivity).
+inline Scene scene(int D, const Vector& lower, const Vector& upper, double dx, int kernelOrder,
+                   const std::vector<std::array<double, 3>>& materials) {
+  Scene s;
+  s.dimension = D;
+  s.lower = lower;
+  s.upper = upper;
+  s.dx = dx;
+  s.block_size = 4;
+  s.kernel = static_cast<KernelOrder>(kernelOrder);
+  s.effects = {Effect::Heat};
+  s.boundary_cells = 1;
+  for (std::size_t m = 0; m < materials.size(); ++m) {
+    MaterialSpec mat;
+    mat.name = "m" + std::to_string(m);
+    mat.model = "fixed_corotated";
+    mat.density = materials[m][0];
+    mat.specific_heat = materials[m][1];
+    mat.conductivity = materials[m][2];
+    s.materials.push_back(mat);
+  }
+  return s;
+}
+
+template <int D>
+Vec<D> vec(const Vector& v) {
+  Vec<D> r;
+  for (int a = 0; a < D; ++a) r[a] = v[a];
+  return r;
+}
+
+// A body: particles on a lattice of `perAxis` points per cell per axis filling the box of cells
+// [lo, hi) (positions), material from `material(x)`, temperature from `theta(x)`. Rank r keeps
+// the points whose global index is r mod ranks (then distribute() moves them to their owners).
+template <int D>
+struct Body {
+  Particles<D> P;
+  FieldId T;
+  long count = 0;  // global points placed so far (the next id)
+  Body() { T = P.add("temperature", 1, FieldKind::Real, "K"); }
+};
+
+template <int D>
+void addBox(MPI_Comm comm, Body<D>& body, const Scene& s, const Vec<D>& lo, const Vec<D>& hi, int perAxis,
+            const std::function<int(const Vec<D>&)>& material, const std::function<double(const Vec<D>&)>& theta) {
+  int rank, ranks;
+  MPI_Comm_rank(comm, &rank);
+  MPI_Comm_size(comm, &ranks);
+  const double h = s.dx / perAxis;
+  IVec<D> n;
+  long total = 1;
+  for (int a = 0; a < D; ++a) {
+    n[a] = static_cast<int>(std::llround((hi[a] - lo[a]) / h));
+    total *= n[a];
+  }
+  const double V0 = std::pow(h, D);
+  auto& P = body.P;
+  std::size_t k = P.size();
+  P.resize(k + static_cast<std::size_t>(total / ranks + 1));
+  for (long g = 0; g < total; ++g) {
+    if (g % ranks != rank) continue;
+    Vec<D> x;
+    long r = g;
+    for (int a = 0; a < D; ++a) {
+      x[a] = lo[a] + (r % n[a] + 0.5) * h;
+      r /= n[a];
+    }
+    const int m = material(x);
+    P.data(P.id)[k] = static_cast<double>(body.count + g);
+    P.data(P.material)[k] = m;
+    P.data(P.mass)[k] = s.materials[m].density * V0;
+    P.data(P.volume0)[k] = V0;
+    P.template as<Vec<D>>(P.x)[k] = x;
+    P.data(body.T)[k] = theta(x);
+    ++k;
+  }
+  P.resize(k);
+  body.count += total;
+}
+
+// Adds one particle (every rank calls it; rank 0 keeps it).
+template <int D>
+void addParticle(MPI_Comm comm, Body<D>& body, const Scene& s, const Vec<D>& x, double volume, int m,
+                 double theta, double massScale = 1.0) {
+  int rank;
+  MPI_Comm_rank(comm, &rank);
+  if (rank == 0) {
+    auto& P = body.P;
+    const std::size_t k = P.size();
+    P.resize(k + 1);
+    P.data(P.id)[k] = static_cast<double>(body.count);
+    P.data(P.material)[k] = m;
+    P.data(P.mass)[k] = s.materials[m].density * volume * massScale;
+    P.data(P.volume0)[k] = volume;
+    P.template as<Vec<D>>(P.x)[k] = x;
+    P.data(body.T)[k] = theta;
+  }
+  body.count += 1;
+}
+
+// What the Simulation does before a heat step: partition, migrate, activate.
+template <int D>
+struct World {
+  Partition partition;
+  std::unique_ptr<BlockGrid<D>> grid;
+};
+
+template <int D>
+World<D> distribute(MPI_Comm comm, const Scene& s, Particles<D>& P) {
+  int ranks;
+  MPI_Comm_size(comm, &ranks);
+  const BlockLattice<D> lattice(vec<D>(s.lower), vec<D>(s.upper), s.dx, s.block_size);
+  World<D> w;
+  w.grid = std::make_unique<BlockGrid<D>>(comm, lattice);
+  const int width = static_cast<int>(s.kernel) + 1;
+  const Vec<D>* x = P.template as<Vec<D>>(P.x);
+  std::map<BlockKey, double> weights;
+  for (std::size_t p = 0; p < P.size(); ++p) weights[w.grid->blockOf(w.grid->baseNode(x[p], width))] += 1;
+  std::vector<std::pair<BlockKey, double>> local(weights.begin(), weights.end());
+  w.partition = Partition::spaceFillingCurve(Partition::gather(comm, local), ranks);
+  std::vector<int> dest(P.size());
+  for (std::size_t p = 0; p < P.size(); ++p)
+    dest[p] = w.partition.owner(w.grid->blockOf(w.grid->baseNode(x[p], width)));
+  migrate(comm, P, dest);
+  // Sort by id so that runs on different rank counts visit particles in a reproducible order.
+  std::vector<std::size_t> order(P.size());
+  for (std::size_t p = 0; p < order.size(); ++p) order[p] = p;
+  const double* id = P.data(P.id);
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return id[a] < id[b]; });
+  P.permute(order);
+  w.grid->activate(P.template as<Vec<D>>(P.x), P.size(), width, w.partition);
+  return w;
+}
+
+// (id, temperature) of every particle, gathered on rank 0 and sorted by id.
+template <int D>
+std::vector<std::pair<long, double>> gatherTemperatures(MPI_Comm comm, const Body<D>& body) {
+  int rank, ranks;
+  MPI_Comm_rank(comm, &rank);
+  MPI_Comm_size(comm, &ranks);
+  std::vector<double> mine;
+  for (std::size_t p = 0; p < body.P.size(); ++p) {
+    mine.push_back(body.P.data(body.P.id)[p]);
+    mine.push_back(body.P.data(body.T)[p]);
+  }
+  int n = static_cast<int>(mine.size());
+  std::vector<int> counts(ranks), offsets(ranks, 0);
+  MPI_Gather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, comm);
+  for (int r = 1; r < ranks; ++r) offsets[r] = offsets[r - 1] + counts[r - 1];
+  std::vector<double> all(rank == 0 ? offsets.back() + counts.back() : 0);
+  MPI_Gatherv(mine.data(), n, MPI_DOUBLE, all.data(), counts.data(), offsets.data(), MPI_DOUBLE, 0, comm);
+  std::vector<std::pair<long, double>> out;
+  for (std::size_t k = 0; k + 1 < all.size(); k += 2) out.push_back({std::lround(all[k]), all[k + 1]});
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+}  // namespace caldera::heat_testing
