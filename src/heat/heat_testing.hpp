@@ -9,7 +9,10 @@
 #include "parallel/partition.hpp"
 #include "particles/particles.hpp"
 
+#include <array>
+#include <cmath>
 #include <functional>
+#include <limits>
 #include <map>
 #include <memory>
 
@@ -172,5 +175,53 @@ std::vector<std::pair<long, double>> gatherTemperatures(MPI_Comm comm, const Bod
   std::sort(out.begin(), out.end());
   return out;
 }
+
+// A heat-only run: scene, particles, grid and solver, built in place (the solver keeps a reference
+// to the particles, so a Run never moves).
+template <int D>
+struct HeatRun {
+  MPI_Comm comm;
+  Scene s;
+  Body<D> body;
+  World<D> w;
+  std::unique_ptr<HeatConduction<D>> heat;
+  HeatRun(MPI_Comm c, Scene sc) : comm(c), s(std::move(sc)) {}
+  HeatRun(const HeatRun&) = delete;
+  HeatRun& operator=(const HeatRun&) = delete;
+  void start() {
+    w = distribute(comm, s, body.P);
+    heat = std::make_unique<HeatConduction<D>>(comm, s, body.P, body.T);
+  }
+  HeatStepReport step(double dt, long n, bool moved = false) { return heat->advance(*w.grid, dt, n, moved); }
+  double energy() const { return heat->thermalEnergy(); }
+  double* theta() { return body.P.data(body.T); }
+  std::size_t size() const { return body.P.size(); }
+  const Vec<D>* x() const { return body.P.template as<Vec<D>>(body.P.x); }
+  // Global min and max of the particle temperatures, and whether all are finite.
+  std::array<double, 2> range() const {
+    double lo = std::numeric_limits<double>::max(), hi = -lo;
+    for (std::size_t p = 0; p < size(); ++p) {
+      const double t = body.P.data(body.T)[p];
+      if (!std::isfinite(t)) { lo = -std::numeric_limits<double>::infinity(); hi = -lo; break; }
+      lo = std::min(lo, t);
+      hi = std::max(hi, t);
+    }
+    MPI_Allreduce(MPI_IN_PLACE, &lo, 1, MPI_DOUBLE, MPI_MIN, comm);
+    MPI_Allreduce(MPI_IN_PLACE, &hi, 1, MPI_DOUBLE, MPI_MAX, comm);
+    return {lo, hi};
+  }
+  // sum_p m c (theta_p - f(x_p))^2 / sum_p m c f(x_p)^2, square-rooted: relative L2 error.
+  double error(const std::function<double(const Vec<D>&)>& f) const {
+    double e[2] = {0, 0};
+    for (std::size_t p = 0; p < size(); ++p) {
+      const double w = body.P.data(body.P.mass)[p] * s.materials[int(body.P.data(body.P.material)[p])].specific_heat;
+      const double fx = f(x()[p]);
+      e[0] += w * std::pow(body.P.data(body.T)[p] - fx, 2);
+      e[1] += w * fx * fx;
+    }
+    MPI_Allreduce(MPI_IN_PLACE, e, 2, MPI_DOUBLE, MPI_SUM, comm);
+    return std::sqrt(e[0] / e[1]);
+  }
+};
 
 }  // namespace caldera::heat_testing

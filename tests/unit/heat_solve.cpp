@@ -1,0 +1,247 @@
+// The heat step on one rank: energy conservation of insulated bodies (every integrator and
+// transfer), matrix-free = assembled, reuse of the static operator, energy balance of sources and
+// wall fluxes, fixed-temperature regions, the failure diagnostic, and the PETSc options files.
+#include "core/error.hpp"
+#include "heat/heat_testing.hpp"
+
+#include <gtest/gtest.h>
+
+namespace caldera {
+using namespace heat_testing;
+namespace {
+
+// A two-material body with a rough temperature field in a 1 m box; dt = 10 explicit limits.
+template <int D>
+void fill(HeatRun<D>& r, double dx = 1.0 / 16) {
+  const Vec<D> lo = Vec<D>::Constant(0.25), hi = Vec<D>::Constant(0.75);
+  addBox<D>(r.comm, r.body, r.s, lo, hi, 2, [](const Vec<D>& x) { return x[1] < 0.5 ? 0 : 1; },
+            [](const Vec<D>& x) { return 1 + 0.5 * std::sin(40 * x[0] + 17 * x[1] * x[1]); });
+}
+
+template <int D>
+Scene boxScene(const std::string& integrator, const std::string& transfer, int order = 2, double dx = 1.0 / 16) {
+  Scene s = scene(D, Vector(D, 0.0), Vector(D, 1.0), dx, order, {{1000, 800, 2.0}, {2500, 500, 20.0}});
+  s.heat.integrator = integrator;
+  s.heat.transfer = transfer;
+  s.heat.flip_blend = 0.7;
+  return s;
+}
+
+double explicitLimit(double rho, double c, double kappa, double dx, int D) { return rho * c * dx * dx / (2 * D * kappa); }
+
+template <int D>
+double variance(HeatRun<D>& r) {
+  double m[3] = {0, 0, 0};
+  for (std::size_t p = 0; p < r.size(); ++p) {
+    m[0] += 1;
+    m[1] += r.theta()[p];
+    m[2] += r.theta()[p] * r.theta()[p];
+  }
+  MPI_Allreduce(MPI_IN_PLACE, m, 3, MPI_DOUBLE, MPI_SUM, r.comm);
+  return m[2] / m[0] - std::pow(m[1] / m[0], 2);
+}
+
+template <int D>
+void conservation(const std::string& integrator, const std::string& transfer, int order) {
+  HeatRun<D> r(PETSC_COMM_WORLD, boxScene<D>(integrator, transfer, order));
+  fill(r);
+  r.start();
+  const double E0 = r.energy(), v0 = variance(r);
+  const double dt = 10 * explicitLimit(2500, 500, 20, r.s.dx, D);
+  for (int n = 0; n < 100; ++n) r.step(dt, n, n == 0);
+  const double drift = std::abs(r.energy() - E0) / E0;
+  std::printf("%dD %s %s order %d: relative energy drift after 100 steps %.2e, variance %.3g -> %.3g\n", D,
+              integrator.c_str(), transfer.c_str(), order, drift, v0, variance(r));
+  // One solver tolerance (1e-10 relative) per step at most.
+  EXPECT_LT(drift, 100 * 1e-10) << integrator << " " << transfer;
+  EXPECT_LT(variance(r), 0.5 * v0) << "the temperature did not diffuse";
+  const auto range = r.range();
+  EXPECT_TRUE(std::isfinite(range[0]) && std::isfinite(range[1]));
+}
+
+}  // namespace
+
+TEST(HeatSolve, Conservation2DBackwardEulerFlip) { conservation<2>("backward_euler", "flip", 2); }
+TEST(HeatSolve, Conservation2DBackwardEulerPic) { conservation<2>("backward_euler", "pic", 2); }
+TEST(HeatSolve, Conservation2DBdf2Blend) { conservation<2>("bdf2", "blend", 2); }
+TEST(HeatSolve, Conservation2DCrankNicolsonFlip) { conservation<2>("crank_nicolson", "flip", 2); }
+TEST(HeatSolve, Conservation2DCubicBdf2) { conservation<2>("bdf2", "flip", 3); }
+TEST(HeatSolve, Conservation2DLinear) { conservation<2>("backward_euler", "flip", 1); }
+TEST(HeatSolve, Conservation3DBackwardEuler) { conservation<3>("backward_euler", "flip", 2); }
+TEST(HeatSolve, Conservation3DBdf2) { conservation<3>("bdf2", "flip", 2); }
+
+// The MATSHELL and the assembled matrix are the same operator and give the same temperatures.
+TEST(HeatSolve, MatrixFreeMatchesAssembled) {
+  for (const char* integrator : {"backward_euler", "crank_nicolson", "bdf2"}) {
+    HeatRun<2> a(PETSC_COMM_WORLD, boxScene<2>(integrator, "flip"));
+    Scene sf = boxScene<2>(integrator, "flip");
+    sf.heat.operator_type = "matrix_free";
+    HeatRun<2> f(PETSC_COMM_WORLD, sf);
+    fill(a);
+    fill(f);
+    a.start();
+    f.start();
+    // Operator action on a random vector.
+    ::Mat Aa = a.heat->operatorMatrix(*a.w.grid, 1.0, 1.0, 0.1), Af = f.heat->operatorMatrix(*f.w.grid, 1.0, 1.0, 0.1);
+    ::Vec u, ya, yf;
+    MatCreateVecs(Aa, &u, &ya);
+    VecDuplicate(ya, &yf);
+    PetscRandom rnd;
+    PetscRandomCreate(PETSC_COMM_WORLD, &rnd);
+    VecSetRandom(u, rnd);
+    MatMult(Aa, u, ya);
+    MatMult(Af, u, yf);
+    PetscReal ny, nd;
+    VecNorm(ya, NORM_INFINITY, &ny);
+    VecAXPY(yf, -1.0, ya);
+    VecNorm(yf, NORM_INFINITY, &nd);
+    EXPECT_LT(nd, 1e-13 * ny);
+    ::Vec da, df;
+    VecDuplicate(ya, &da);
+    VecDuplicate(ya, &df);
+    MatGetDiagonal(Aa, da);
+    MatGetDiagonal(Af, df);
+    VecAXPY(df, -1.0, da);
+    VecNorm(df, NORM_INFINITY, &nd);
+    VecNorm(da, NORM_INFINITY, &ny);
+    EXPECT_LT(nd, 1e-13 * ny);
+    for (::Vec* v : {&u, &ya, &yf, &da, &df}) VecDestroy(v);
+    PetscRandomDestroy(&rnd);
+    // Whole steps.
+    const double dt = 10 * explicitLimit(2500, 500, 20, a.s.dx, 2);
+    for (int n = 0; n < 5; ++n) {
+      a.step(dt, n, n == 0);
+      f.step(dt, n, n == 0);
+    }
+    double worst = 0;
+    for (std::size_t p = 0; p < a.size(); ++p) worst = std::max(worst, std::abs(a.theta()[p] - f.theta()[p]));
+    EXPECT_LT(worst, 1e-8) << integrator;
+  }
+}
+
+// moved = false reuses the operator; moved = true on unmoved particles rebuilds the same one.
+TEST(HeatSolve, StaticGeometryReusesOperator) {
+  HeatRun<2> a(PETSC_COMM_WORLD, boxScene<2>("backward_euler", "flip"));
+  HeatRun<2> b(PETSC_COMM_WORLD, boxScene<2>("backward_euler", "flip"));
+  fill(a);
+  fill(b);
+  a.start();
+  b.start();
+  const double dt = 5 * explicitLimit(2500, 500, 20, a.s.dx, 2);
+  for (int n = 0; n < 4; ++n) {
+    const HeatStepReport ra = a.step(dt, n, false), rb = b.step(dt, n, true);
+    EXPECT_EQ(ra.reassembled, n == 0);
+    EXPECT_TRUE(rb.reassembled);
+    EXPECT_GT(ra.iterations, 0);
+    EXPECT_GT(ra.unknowns, 0);
+  }
+  // A new dt changes M/dt: values are reset on the same pattern.
+  a.step(2 * dt, 4, false);
+  b.step(2 * dt, 4, true);
+  for (std::size_t p = 0; p < a.size(); ++p) EXPECT_NEAR(a.theta()[p], b.theta()[p], 1e-12);
+}
+
+// Sources and wall fluxes: with backward Euler the energy grows by exactly dt * power per step.
+TEST(HeatSolve, SourceAndFluxEnergyBalance) {
+  Scene s = boxScene<2>("backward_euler", "flip");
+  s.heat.sources.push_back({{0.3, 0.3}, {0.5, 0.6}, 2e5});
+  s.walls[0].heat_flux = 1e4;  // x lower, W/m^2 into the body
+  s.walls[3].heat_flux = -3e3;  // y upper, out of the body
+  HeatRun<2> r(PETSC_COMM_WORLD, s);
+  fill(r);
+  r.start();
+  // Power: q V of the particles in the source box + eta * face length of the body (0.5 m).
+  double qV = 0;
+  for (std::size_t p = 0; p < r.size(); ++p) {
+    const auto& x = r.x()[p];
+    if (x[0] >= 0.3 && x[0] <= 0.5 && x[1] >= 0.3 && x[1] <= 0.6) qV += 2e5 * r.body.P.data(r.body.P.volume0)[p];
+  }
+  const double power = qV + 1e4 * 0.5 - 3e3 * 0.5;
+  const double dt = 0.5;
+  double E = r.energy();
+  for (int n = 0; n < 10; ++n) {
+    r.step(dt, n, n == 0);
+    const double E1 = r.energy();
+    EXPECT_NEAR(E1 - E, dt * power, 1e-9 * std::abs(E1));
+    E = E1;
+  }
+  // The heated face is warmer than the cooled one.
+  double hot = 0, cold = 0;
+  int nh = 0, nc = 0;
+  for (std::size_t p = 0; p < r.size(); ++p) {
+    if (r.x()[p][0] < 0.27) { hot += r.theta()[p]; ++nh; }
+    if (r.x()[p][1] > 0.73) { cold += r.theta()[p]; ++nc; }
+  }
+  EXPECT_GT(hot / nh, cold / nc);
+}
+
+// Particles in a heat.fixed box stay at their temperature and heat their neighbours.
+TEST(HeatSolve, FixedTemperatureRegion) {
+  Scene s = boxScene<2>("backward_euler", "flip");
+  s.heat.fixed.push_back({{0.25, 0.25}, {0.4, 0.75}, 5.0});
+  HeatRun<2> r(PETSC_COMM_WORLD, s);
+  addBox<2>(r.comm, r.body, r.s, Vec<2>(0.25, 0.25), Vec<2>(0.75, 0.75), 2, [](const Vec<2>&) { return 0; },
+            [](const Vec<2>&) { return 1.0; });
+  r.start();
+  for (int n = 0; n < 20; ++n) r.step(1000.0, n, n == 0);
+  for (std::size_t p = 0; p < r.size(); ++p) {
+    const auto& x = r.x()[p];
+    if (x[0] <= 0.4) EXPECT_EQ(r.theta()[p], 5.0);
+    EXPECT_GE(r.theta()[p], 1.0 - 1e-6);
+    EXPECT_LE(r.theta()[p], 5.0 + 1e-6);
+  }
+  const auto range = r.range();
+  EXPECT_GT(range[0], 1.2) << "heat did not reach the far side";
+}
+
+// A solve that cannot converge throws NumericalError naming the reason, the step and the history.
+TEST(HeatSolve, FailureDiagnostic) {
+  PetscOptionsSetValue(nullptr, "-heat_ksp_max_it", "2");
+  PetscOptionsSetValue(nullptr, "-heat_ksp_rtol", "1e-14");
+  HeatRun<2> r(PETSC_COMM_WORLD, boxScene<2>("backward_euler", "flip"));
+  fill(r);
+  r.start();
+  PetscOptionsClearValue(nullptr, "-heat_ksp_max_it");
+  PetscOptionsClearValue(nullptr, "-heat_ksp_rtol");
+  try {
+    r.step(1e3, 41, true);
+    FAIL() << "no exception";
+  } catch (const NumericalError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("step 41"), std::string::npos) << what;
+    EXPECT_NE(what.find("DIVERGED_ITS"), std::string::npos) << what;
+    EXPECT_NE(what.find("residual history"), std::string::npos) << what;
+  }
+}
+
+// Each options file in configs/petsc selects its solver and gives the default's temperatures.
+TEST(HeatSolve, OptionsFiles) {
+  HeatRun<3> ref(PETSC_COMM_WORLD, boxScene<3>("backward_euler", "flip", 2, 1.0 / 16));
+  fill(ref);
+  ref.start();
+  const double dt = 100 * explicitLimit(2500, 500, 20, ref.s.dx, 3);
+  for (int n = 0; n < 3; ++n) ref.step(dt, n, n == 0);
+  for (const char* name : {"jacobi", "gamg", "hypre"}) {
+    const std::string path = std::string(CALDERA_SOURCE_DIR) + "/configs/petsc/heat-" + name + ".opts";
+    ASSERT_EQ(PetscOptionsInsertFile(PETSC_COMM_WORLD, nullptr, path.c_str(), PETSC_TRUE), 0) << path;
+    HeatRun<3> r(PETSC_COMM_WORLD, boxScene<3>("backward_euler", "flip", 2, 1.0 / 16));
+    fill(r);
+    r.start();
+    PetscOptionsClear(nullptr);
+    PC pc;
+    KSPGetPC(r.heat->solver(), &pc);
+    PCType type;
+    PCGetType(pc, &type);
+    EXPECT_STREQ(type, std::string(name) == "jacobi" ? PCJACOBI : std::string(name) == "gamg" ? PCGAMG : PCHYPRE);
+    const double E0 = r.energy();
+    int its = 0;
+    for (int n = 0; n < 3; ++n) its += r.step(dt, n, n == 0).iterations;
+    EXPECT_LT(std::abs(r.energy() - E0), 3e-10 * E0) << name;
+    double worst = 0;
+    for (std::size_t p = 0; p < r.size(); ++p) worst = std::max(worst, std::abs(r.theta()[p] - ref.theta()[p]));
+    EXPECT_LT(worst, 1e-7) << name;
+    std::printf("%-7s %d iterations in 3 steps\n", name, its);
+  }
+}
+
+}  // namespace caldera
