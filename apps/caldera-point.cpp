@@ -1,0 +1,214 @@
+// caldera-point: the single material point driver. It runs the same kernels as the simulation
+// (src/material/) on a prescribed deformation path, or on a stream of principal stretches.
+//
+//   caldera-point path --model M --dim D --mu MU --lambda LAMBDA (--friction-angle-deg PHI | --alpha A)
+//                      --path uniaxial|triaxial|shear|table [--confining-pressure P] [--table F.csv]
+//                      [--steps N] [--max-strain E] [--output out.csv]
+//   caldera-point batch [--benchmark N]      JSON lines on stdin -> JSON lines on stdout
+//
+// Exit codes: 0 ok, 2 bad input (a bad option, or any bad batch line), 3 numerical failure.
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "core/error.hpp"
+#include "material/elasticity.hpp"
+#include "material/point_batch.hpp"
+#include "material/point_path.hpp"
+#include "material/return_mapping.hpp"
+
+using namespace caldera;
+
+namespace {
+
+const char* kUsage =
+    "usage:\n"
+    "  caldera-point path --model stvk_hencky|quartic|unilateral_quartic --dim 2|3 --mu MU --lambda LAMBDA\n"
+    "                     (--friction-angle-deg PHI | --alpha A) --path uniaxial|triaxial|shear|table\n"
+    "                     [--confining-pressure P] [--table F.csv] [--steps N] [--max-strain E] [--output out.csv]\n"
+    "  caldera-point batch [--benchmark N]\n";
+
+// --key value pairs, each key at most once, only keys from the allowed list.
+std::map<std::string, std::string> parseOptions(int argc, char** argv, const std::vector<std::string>& allowed) {
+  std::map<std::string, std::string> opts;
+  for (int i = 2; i < argc; ++i) {
+    const std::string key = argv[i];
+    if (std::find(allowed.begin(), allowed.end(), key) == allowed.end()) {
+      std::string list;
+      for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
+      throw InputError("unknown option '" + key + "' (allowed: " + list + ")");
+    }
+    if (i + 1 >= argc) throw InputError("option " + key + " needs a value");
+    if (!opts.emplace(key, argv[++i]).second) throw InputError("option " + key + " given twice");
+  }
+  return opts;
+}
+
+double toDouble(const std::string& key, const std::string& s) {
+  std::size_t used = 0;
+  double v;
+  try {
+    v = std::stod(s, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used == 0 || used != s.size()) throw InputError("option " + key + " needs a number, got '" + s + "'");
+  return v;
+}
+
+int toInt(const std::string& key, const std::string& s) {
+  const double v = toDouble(key, s);
+  if (v != std::floor(v) || v < 1 || v > 1e9) throw InputError("option " + key + " needs a positive integer, got '" + s + "'");
+  return int(v);
+}
+
+std::string required(const std::map<std::string, std::string>& o, const std::string& key, const char* allowed) {
+  auto it = o.find(key);
+  if (it == o.end()) throw InputError("missing option " + key + " (" + allowed + ")");
+  return it->second;
+}
+
+int runPathMode(int argc, char** argv) {
+  const auto o = parseOptions(argc, argv,
+                              {"--model", "--dim", "--mu", "--lambda", "--friction-angle-deg", "--alpha", "--path",
+                               "--confining-pressure", "--table", "--steps", "--max-strain", "--output"});
+  PathOptions p;
+  p.elasticity.model = parseHenckyModel(required(o, "--model", "stvk_hencky, quartic, unilateral_quartic"));
+  const std::string dim = required(o, "--dim", "2 or 3");
+  if (dim != "2" && dim != "3") throw InputError("option --dim must be 2 or 3, got '" + dim + "'");
+  p.dim = std::stoi(dim);
+  p.elasticity.mu = toDouble("--mu", required(o, "--mu", "shear modulus > 0"));
+  p.elasticity.lambda = toDouble("--lambda", required(o, "--lambda", "Lame lambda >= 0"));
+  validate(p.elasticity, "--mu/--lambda");
+  const bool angle = o.count("--friction-angle-deg"), alpha = o.count("--alpha");
+  if (angle == alpha) throw InputError("give exactly one of --friction-angle-deg (in [0, 90)) and --alpha (>= 0)");
+  p.yield = angle ? DruckerPrager::fromFrictionAngle(toDouble("--friction-angle-deg", o.at("--friction-angle-deg")))
+                  : DruckerPrager::fromAlpha(toDouble("--alpha", o.at("--alpha")));
+  p.path = parsePathKind(required(o, "--path", "uniaxial, triaxial, shear, table"));
+  if (o.count("--confining-pressure")) {
+    if (p.path != PathKind::Triaxial) throw InputError("option --confining-pressure is only for --path triaxial");
+    p.confining_pressure = toDouble("--confining-pressure", o.at("--confining-pressure"));
+    if (!(p.confining_pressure >= 0)) throw InputError("option --confining-pressure must be >= 0");
+  }
+  if (o.count("--steps")) p.steps = toInt("--steps", o.at("--steps"));
+  if (o.count("--max-strain")) p.max_strain = toDouble("--max-strain", o.at("--max-strain"));
+  if (p.path == PathKind::Table) {
+    const std::string file = required(o, "--table", "a CSV file with dim^2 entries of F per row");
+    std::ifstream in(file);
+    if (!in) throw InputError("option --table: cannot open '" + file + "'");
+    p.table = readDeformationTable(in, p.dim, file);
+  } else if (o.count("--table")) {
+    throw InputError("option --table is only for --path table");
+  }
+  const std::vector<PathRecord> records = runPath(p);
+  const std::string output = o.count("--output") ? o.at("--output") : "-";
+  if (output == "-") {
+    writePathCsv(records, p.dim, std::cout);
+  } else {
+    const std::string tmp = output + ".tmp";
+    {
+      std::ofstream out(tmp);
+      if (!out) throw InputError("option --output: cannot write '" + output + "'");
+      writePathCsv(records, p.dim, out);
+      if (!out) throw InputError("option --output: write to '" + output + "' failed");
+    }
+    std::rename(tmp.c_str(), output.c_str());
+  }
+  return kExitOk;
+}
+
+// Random trial states through the return mapping: calls per second for every model and dimension,
+// for projectPrincipal (the principal-space kernel), projectDeformation (SVD + kernel + rebuild)
+// and whole batch lines (JSON in and out).
+template <int D>
+void benchmark(Model m, int n) {
+  std::mt19937_64 rng(1);
+  std::uniform_real_distribution<double> u(-0.3, 0.3);
+  const Elasticity e{m, 1e5, 1e5};
+  const DruckerPrager dp = DruckerPrager::fromFrictionAngle(30);
+  std::vector<Vec<D>> h(n);
+  std::vector<Mat<D>> F(n);
+  for (int k = 0; k < n; ++k) {
+    for (int i = 0; i < D; ++i) h[k](i) = u(rng);
+    Mat<D> A = Mat<D>::Random();
+    Eigen::HouseholderQR<Mat<D>> qr(A);
+    Mat<D> R = qr.householderQ();
+    if (R.determinant() < 0) R.col(0) *= -1;
+    F[k] = R * h[k].array().exp().matrix().asDiagonal() * R.transpose().eval().reverse();
+    if (F[k].determinant() < 0) F[k].col(0) *= -1;
+  }
+  using clock = std::chrono::steady_clock;
+  double sink = 0;
+  long projected = 0, iterations = 0;
+  auto t0 = clock::now();
+  for (int k = 0; k < n; ++k) {
+    const Projection<D> pr = projectPrincipal<D>(e, dp, h[k]);
+    sink += pr.h(0);
+    if (pr.kind == ReturnCase::Projected) ++projected, iterations += pr.iterations;
+  }
+  auto t1 = clock::now();
+  for (int k = 0; k < n; ++k) sink += projectDeformation<D>(e, dp, F[k]).tau(0, 0);
+  auto t2 = clock::now();
+  const int lines = std::min(n, 200000);
+  char buf[256];
+  for (int k = 0; k < lines; ++k) {
+    int len = std::snprintf(buf, sizeof buf, "{\"model\": \"%s\", \"dim\": %d, \"mu\": 1e5, \"lambda\": 1e5, "
+                            "\"friction_angle_deg\": 30, \"fhat\": [%.17g, %.17g%s",
+                            modelName(m), D, std::exp(h[k](0)), std::exp(h[k](1)), D == 3 ? ", " : "]}");
+    if (D == 3) std::snprintf(buf + len, sizeof buf - len, "%.17g]}", std::exp(h[k](D - 1)));
+    sink += processBatchLine(buf, k + 1).json.size();
+  }
+  auto t3 = clock::now();
+  const auto ns = [](auto a, auto b) { return std::chrono::duration<double, std::nano>(b - a).count(); };
+  std::printf("%-19s %d  %9.1f %9.3g  %9.1f %9.3g  %9.1f %9.3g  %5.1f%%  %5.2f\n", modelName(m), D,
+              ns(t0, t1) / n, 1e9 * n / ns(t0, t1), ns(t1, t2) / n, 1e9 * n / ns(t1, t2), ns(t2, t3) / lines,
+              1e9 * lines / ns(t2, t3), 100.0 * projected / n, projected ? double(iterations) / projected : 0.0);
+  if (sink == 12345.678) std::printf(" ");
+}
+
+int runBatchMode(int argc, char** argv) {
+  const auto o = parseOptions(argc, argv, {"--benchmark"});
+  if (o.count("--benchmark")) {
+    const int n = toInt("--benchmark", o.at("--benchmark"));
+    std::printf("# %d random trial states per row (h uniform in [-0.3, 0.3], phi = 30 deg, mu = lambda = 1e5)\n", n);
+    std::printf("# model              D  principal ns  calls/s  deformation ns calls/s  batch-line ns calls/s  projected  mean-its\n");
+    for (Model m : {Model::StvkHencky, Model::Quartic, Model::UnilateralQuartic}) {
+      benchmark<2>(m, n);
+      benchmark<3>(m, n);
+    }
+    return kExitOk;
+  }
+  std::ios::sync_with_stdio(false);
+  return runBatch(std::cin, std::cout);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    const std::string mode = argc > 1 ? argv[1] : "";
+    if (mode == "path") return runPathMode(argc, argv);
+    if (mode == "batch") return runBatchMode(argc, argv);
+    if (mode == "-h" || mode == "--help") {
+      std::fputs(kUsage, stdout);
+      return kExitOk;
+    }
+    throw InputError(mode.empty() ? "missing mode (allowed: path, batch)"
+                                  : "unknown mode '" + mode + "' (allowed: path, batch)");
+  } catch (const InputError& err) {
+    std::fprintf(stderr, "caldera-point: %s\n%s", err.what(), kUsage);
+    return kExitBadInput;
+  } catch (const NumericalError& err) {
+    std::fprintf(stderr, "caldera-point: numerical failure: %s\n", err.what());
+    return kExitNumerical;
+  } catch (const std::exception& err) {
+    std::fprintf(stderr, "caldera-point: %s\n", err.what());
+    return kExitFailure;
+  }
+}

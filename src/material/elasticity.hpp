@@ -1,0 +1,70 @@
+// Elastic response of F for every model: Kirchhoff stress τ = U diag(τ̂) U^T, first Piola
+// P = U diag(τ̂/f̂) V^T, energy per reference volume, and the wave speed of the current state.
+#pragma once
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+
+#include "material/principal.hpp"
+#include "material/svd.hpp"
+
+namespace caldera {
+
+// τ = P F^T. Neo-Hookean needs no SVD: τ = μ(F F^T - I) + λ log J I.
+template <int D>
+inline Mat<D> kirchhoff(const Elasticity& e, const Mat<D>& F) {
+  if (e.model == Model::NeoHookean) {
+    const double logJ = std::log(std::max(F.determinant(), kSigmaFloor));
+    return e.mu * (F * F.transpose() - Mat<D>::Identity()) + e.lambda * logJ * Mat<D>::Identity();
+  }
+  const Svd<D> s = svd(F);
+  return s.U * principalKirchhoff<D>(e, s.sigma).asDiagonal() * s.U.transpose();
+}
+
+template <int D>
+inline Mat<D> firstPiola(const Elasticity& e, const Mat<D>& F) {
+  const Svd<D> s = svd(F);
+  const Vec<D> sig = e.model == Model::FixedCorotated ? s.sigma : Vec<D>(s.sigma.cwiseMax(kSigmaFloor));
+  const Vec<D> tau = principalKirchhoff<D>(e, s.sigma);
+  return s.U * tau.cwiseQuotient(sig).asDiagonal() * s.V.transpose();
+}
+
+template <int D>
+inline double energyDensity(const Elasticity& e, const Mat<D>& F) {
+  return principalEnergy<D>(e, svd(F).sigma);
+}
+
+// Largest eigenvalue of diag(a) + c 1 1^T.
+template <int D>
+inline double largestEigenvalue(const PrincipalTangent<D>& t) {
+  if (t.c == 0) return t.diag.maxCoeff();
+  if constexpr (D == 2) {
+    const double mean = 0.5 * (t.diag(0) + t.diag(1)) + t.c, half = 0.5 * (t.diag(0) - t.diag(1));
+    return mean + std::hypot(half, t.c);
+  } else {
+    Eigen::SelfAdjointEigenSolver<Mat<D>> eig;
+    eig.computeDirect(t.matrix(), Eigen::EigenvaluesOnly);
+    return eig.eigenvalues()(D - 1);
+  }
+}
+
+// k_max >= kWaveSpeedFloor (2μ + dλ): the quartic tangents vanish at zero strain (and the
+// unilateral one in tension), which would give c = 0 and an unbounded dt. The floor is 1% of the
+// small-strain P-wave modulus of stvk_hencky, i.e. c >= 0.1 of its wave speed.
+inline constexpr double kWaveSpeedFloor = 1e-2;
+
+// c = sqrt(k_max / ρ0), k_max the largest eigenvalue of ∂τ̂/∂h at the current F; ρ0 the reference
+// density (τ is per reference volume).
+template <int D>
+inline double waveSpeedFromSigma(const Elasticity& e, const Vec<D>& sigma, double rho0) {
+  const double k = std::max(largestEigenvalue<D>(principalTangent<D>(e, sigma)),
+                            kWaveSpeedFloor * (2 * e.mu + D * e.lambda));
+  return std::sqrt(k / rho0);
+}
+
+template <int D>
+inline double waveSpeed(const Elasticity& e, const Mat<D>& F, double rho0) {
+  return waveSpeedFromSigma<D>(e, svd(F).sigma, rho0);
+}
+
+}  // namespace caldera

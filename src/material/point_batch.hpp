@@ -1,0 +1,24 @@
+// caldera-point batch: one JSON object per line in, one per line out. Factored out of the app so
+// the tests call exactly what the tool runs.
+//   in:  {"model": "unilateral_quartic", "dim": 3, "mu": 1e5, "lambda": 1e5,
+//         "friction_angle_deg": 30 | "alpha": 0.2, "fhat": [0.9, 1.0, 1.05]}
+//   out: {"case": "projected", "fhat": [...], "h": [...], "iterations": n}   (17 significant digits)
+//   bad: {"line": n, "error": "..."}
+#pragma once
+#include <iosfwd>
+#include <string>
+
+namespace caldera {
+
+struct BatchLineResult {
+  bool ok;
+  std::string json;  // the output line, without the newline
+};
+
+// lineNumber is 1-based and only used in error lines.
+BatchLineResult processBatchLine(const std::string& line, long lineNumber);
+
+// Processes every line of in (blank lines are skipped); returns kExitBadInput if any line was bad.
+int runBatch(std::istream& in, std::ostream& out);
+
+}  // namespace caldera

@@ -1,0 +1,44 @@
+// caldera-point path: drive one material point along a deformation path the way the simulation
+// does (F_{n+1} = ΔF F_n, then the return mapping), and record the stress history.
+#pragma once
+#include <iosfwd>
+#include <string>
+#include <vector>
+
+#include "material/drucker_prager.hpp"
+#include "material/model.hpp"
+
+namespace caldera {
+
+enum class PathKind { Uniaxial, Triaxial, Shear, Table };
+PathKind parsePathKind(const std::string& name);  // uniaxial, triaxial, shear, table
+
+struct PathOptions {
+  Elasticity elasticity;
+  DruckerPrager yield;
+  int dim = 3;
+  PathKind path = PathKind::Uniaxial;
+  // uniaxial, triaxial: axial compressive log strain -ln F00 at the end; shear: the shear γ
+  double max_strain = 0.1;
+  int steps = 100;
+  double confining_pressure = 0;  // triaxial: lateral Cauchy stress held at -P (P >= 0)
+  std::vector<std::vector<double>> table;  // table: total F per row (row-major, dim² entries)
+};
+
+// One row of the history; sizes depend on dim (F and tau have dim² entries, row-major).
+struct PathRecord {
+  int step;
+  double strain;           // axial log strain (compression > 0), or γ, or the table row index
+  double volumetric;       // ln J
+  std::vector<double> F, principal, tau;  // principal: the principal Kirchhoff stresses τ̂
+  int kind, iterations;
+  double psi;
+};
+
+std::vector<PathRecord> runPath(const PathOptions& options);
+void writePathCsv(const std::vector<PathRecord>& records, int dim, std::ostream& out);
+
+// Reads rows of dim² numbers (comma separated; '#' comments and a non-numeric header skipped).
+std::vector<std::vector<double>> readDeformationTable(std::istream& in, int dim, const std::string& name);
+
+}  // namespace caldera
