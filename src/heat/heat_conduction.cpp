@@ -87,7 +87,14 @@ struct HeatConduction<D>::Impl {
   double coefM = -1, coefH = -1, matDt = -1;  // what A currently holds: coefM M/dt + coefH H
   std::vector<PetscReal> history;
 
-  // Time history for BDF2.
+  // Time history for BDF2: the last nodal increment theta^{n+1} - theta^n on an unchanged grid.
+  std::vector<double> increment;
+  bool incrementValid = false;
+  // FLIP on an unchanged grid keeps the nodal state: theta^n = last theta^{n+1} + P2G of what
+  // other effects did to theta_p since our G2P (re-projecting through P2G(G2P(.)) each step would
+  // smooth the state and cost the second-order integrators their order).
+  std::vector<double> nodalState, particleLast;
+  bool stateValid = false;
   bool haveHistory = false;
   double lastDt = 0;
 
@@ -479,14 +486,19 @@ struct HeatConduction<D>::Impl {
                          np != P.size();
     if (rebuild) geometry<K>(g);
     rep.reassembled = rebuild;
+    if (rebuild) incrementValid = stateValid = false;
+    const bool persistent = stateValid && flipWeight == 1;
 
     // Integrator of this step. BDF2 starts (and restarts after a dt change) with backward Euler.
     const bool bdf2 = integrator == Integrator::BDF2 && haveHistory && dt == lastDt;
     const bool cn = integrator == Integrator::CrankNicolson;
     const double cM = bdf2 ? 1.5 : 1.0, cH = cn ? 0.5 : 1.0;
 
-    // P2G of the energy: theta_i^n = sum m c N theta_p / M_i (and theta_i^{n-1} for BDF2).
-    const int C = bdf2 ? 2 : 1;
+    // P2G of the energy: theta_i^n = sum m c N theta_p / M_i. BDF2's theta_i^{n-1} is theta_i^n
+    // minus the last nodal increment while the grid is unchanged; after a rebuild it is the P2G of
+    // theta_p^{n-1}, which P2G(G2P(.)) has smoothed once more (an O(dx^2) bias, see docs/heat.md).
+    const bool historyFromParticles = bdf2 && !incrementValid;
+    const int C = historyFromParticles ? 2 : 1;
     const Vec<D>* xp = P.template as<Vec<D>>(P.x);
     double* tp = P.data(T);
     const double* tprev = Tprev >= 0 ? P.data(Tprev) : nullptr;
@@ -497,8 +509,8 @@ struct HeatConduction<D>::Impl {
       st.compute(g, xp[p], block[p]);
       for (int s = 0; s < st.size; ++s) {
         double* n = work.data() + static_cast<std::size_t>(st.node[s]) * C;
-        n[0] += st.weight[s] * mc[p] * tp[p];
-        if (bdf2) n[1] += st.weight[s] * mc[p] * tprev[p];
+        n[0] += st.weight[s] * mc[p] * (persistent ? tp[p] - particleLast[p] : tp[p]);
+        if (historyFromParticles) n[1] += st.weight[s] * mc[p] * tprev[p];
       }
     }
     g.sumGhostsToOwners(work.data(), C);
@@ -506,8 +518,9 @@ struct HeatConduction<D>::Impl {
     std::vector<double> thetaPrev(bdf2 ? O : 0);
     for (std::size_t i = 0; i < O; ++i)
       if (M[i] > 0) {
-        theta[i] = work[i * C] / M[i];
-        if (bdf2) thetaPrev[i] = work[i * C + 1] / M[i];
+        theta[i] = work[i * C] / M[i] + (persistent ? nodalState[i] : 0.0);
+        if (historyFromParticles) thetaPrev[i] = work[i * C + 1] / M[i];
+        else if (bdf2) thetaPrev[i] = theta[i] - increment[i];
       }
 
     // Right-hand side on free owned nodes.
@@ -569,6 +582,9 @@ struct HeatConduction<D>::Impl {
     }
     for (std::size_t i = 0; i < O; ++i)
       if (state[i] == kPrescribed) thetaNew[i] = prescribed[i];
+    increment.resize(O);
+    for (std::size_t i = 0; i < O; ++i) increment[i] = thetaNew[i] - theta[i];
+    incrementValid = true;
     // theta^n and theta^{n+1} to the ghosts in one exchange.
     work.assign(L * 2, 0.0);
     for (std::size_t i = 0; i < O; ++i) {
@@ -598,6 +614,9 @@ struct HeatConduction<D>::Impl {
       if (!(wsum > 0)) continue;  // no thermal mass around (c = 0): keep the temperature
       tp[p] = flipWeight * (tp[p] + inc) + (1 - flipWeight) * pic / wsum;
     }
+    particleLast.assign(tp, tp + np);
+    nodalState.assign(thetaNew.begin(), thetaNew.begin() + O);
+    stateValid = true;
     haveHistory = true;
     lastDt = dt;
     return rep;

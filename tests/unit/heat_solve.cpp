@@ -10,12 +10,13 @@ namespace caldera {
 using namespace heat_testing;
 namespace {
 
-// A two-material body with a rough temperature field in a 1 m box; dt = 10 explicit limits.
+// A two-material body in a 1 m box with a temperature field the grid resolves (FLIP keeps any
+// sub-grid part for ever, by design) plus a little sub-grid roughness.
 template <int D>
 void fill(HeatRun<D>& r, double dx = 1.0 / 16) {
   const Vec<D> lo = Vec<D>::Constant(0.25), hi = Vec<D>::Constant(0.75);
   addBox<D>(r.comm, r.body, r.s, lo, hi, 2, [](const Vec<D>& x) { return x[1] < 0.5 ? 0 : 1; },
-            [](const Vec<D>& x) { return 1 + 0.5 * std::sin(40 * x[0] + 17 * x[1] * x[1]); });
+            [](const Vec<D>& x) { return 1 + 0.5 * std::sin(9 * x[0] + 7 * x[1] * x[1]) + 0.01 * std::sin(90 * x[0]); });
 }
 
 template <int D>
@@ -120,9 +121,11 @@ TEST(HeatSolve, MatrixFreeMatchesAssembled) {
 }
 
 // moved = false reuses the operator; moved = true on unmoved particles rebuilds the same one.
+// (PIC: both re-project the particles each step. With FLIP a static grid keeps its nodal state,
+// so the two differ by design.)
 TEST(HeatSolve, StaticGeometryReusesOperator) {
-  HeatRun<2> a(PETSC_COMM_WORLD, boxScene<2>("backward_euler", "flip"));
-  HeatRun<2> b(PETSC_COMM_WORLD, boxScene<2>("backward_euler", "flip"));
+  HeatRun<2> a(PETSC_COMM_WORLD, boxScene<2>("backward_euler", "pic"));
+  HeatRun<2> b(PETSC_COMM_WORLD, boxScene<2>("backward_euler", "pic"));
   fill(a);
   fill(b);
   a.start();
@@ -244,4 +247,27 @@ TEST(HeatSolve, OptionsFiles) {
   }
 }
 
+}  // namespace caldera
+
+namespace caldera {
+// Moving particles: the grid is re-activated and the operator rebuilt every step; energy stays.
+TEST(HeatSolve, MovingBodyConservesEnergy) {
+  for (const char* integrator : {"backward_euler", "bdf2", "crank_nicolson"}) {
+    HeatRun<2> r(PETSC_COMM_WORLD, boxScene<2>(integrator, "flip"));
+    fill(r);
+    r.start();
+    const double E0 = r.energy();
+    auto* x = r.body.P.template as<Vec<2>>(r.body.P.x);
+    for (int n = 0; n < 30; ++n) {
+      for (std::size_t p = 0; p < r.size(); ++p) {  // a slow rotation about the box centre
+        const Vec<2> d = x[p] - Vec<2>(0.5, 0.5);
+        x[p] += 0.01 * Vec<2>(-d[1], d[0]);
+      }
+      r.w.grid->activate(x, r.size(), 3, r.w.partition);
+      const HeatStepReport rep = r.step(0.5, n, true);
+      EXPECT_TRUE(rep.reassembled);
+    }
+    EXPECT_LT(std::abs(r.energy() - E0) / E0, 30 * 1e-10) << integrator;
+  }
+}
 }  // namespace caldera
