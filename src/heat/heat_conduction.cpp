@@ -355,9 +355,7 @@ struct HeatConduction<D>::Impl {
     // Reuse the matrix (and its communication pattern) when the pattern is unchanged.
     const bool samePattern = A && I == cooI && J == cooJ;
     if (!samePattern) {
-      if (A) CALDERA_PETSC(MatDestroy(&A));
-      if (x) CALDERA_PETSC(VecDestroy(&x));
-      if (b) CALDERA_PETSC(VecDestroy(&b));
+      resetSolver();
       CALDERA_PETSC(MatCreate(comm, &A));
       CALDERA_PETSC(MatSetSizes(A, nLocal, nLocal, nGlobal, nGlobal));
       CALDERA_PETSC(MatSetType(A, MATAIJ));
@@ -374,6 +372,18 @@ struct HeatConduction<D>::Impl {
       CALDERA_PETSC(KSPSetOperators(ksp, A, A));
     }
     coefM = coefH = matDt = -1;  // values must be (re)set
+  }
+
+  // A new operator (size or pattern changed): the KSP keeps its type and options but must drop the
+  // preconditioner and work vectors built for the old size.
+  void resetSolver() {
+    if (A) {
+      CALDERA_PETSC(KSPReset(ksp));
+      CALDERA_PETSC(KSPSetResidualHistory(ksp, history.data(), static_cast<PetscInt>(history.size()), PETSC_TRUE));
+      CALDERA_PETSC(MatDestroy(&A));
+    }
+    if (x) CALDERA_PETSC(VecDestroy(&x));
+    if (b) CALDERA_PETSC(VecDestroy(&b));
   }
 
   static PetscErrorCode shellMult(::Mat S, ::Vec in, ::Vec out) {
@@ -426,9 +436,7 @@ struct HeatConduction<D>::Impl {
     PetscInt grows = -1;
     if (A) CALDERA_PETSC(MatGetSize(A, &grows, nullptr));
     if (!A || rows != nLocal || grows != nGlobal) {
-      if (A) CALDERA_PETSC(MatDestroy(&A));
-      if (x) CALDERA_PETSC(VecDestroy(&x));
-      if (b) CALDERA_PETSC(VecDestroy(&b));
+      resetSolver();
       CALDERA_PETSC(MatCreateShell(comm, nLocal, nLocal, nGlobal, nGlobal, this, &A));
       CALDERA_PETSC(MatShellSetOperation(A, MATOP_MULT, (void (*)(void))shellMult));
       CALDERA_PETSC(MatShellSetOperation(A, MATOP_MULT_TRANSPOSE, (void (*)(void))shellMult));
