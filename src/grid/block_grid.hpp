@@ -51,6 +51,9 @@ class BlockGrid {
     return neighbours_[baseBlock * kNeighbours + shift] * nodesPerBlock_ + inBlock;
   }
 
+  // Local blocks at +0/+1 along each axis of a local block (index: bit a = shift along axis a).
+  const int* neighbourTable(int localBlock) const { return neighbours_.data() + localBlock * kNeighbours; }
+
   // Halo operations on a field with `components` doubles per node. Collective.
   void sumGhostsToOwners(double* field, int components) const;
   void copyOwnersToGhosts(double* field, int components) const;

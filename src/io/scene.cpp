@@ -522,7 +522,9 @@ Scene parseScene(const std::string& yaml, const std::string& name) {
     yamlcheck::fail(name, e.mark.line >= 0 ? e.mark.line + 1 : 1, "", "YAML syntax error: " + e.msg);
   }
   try {
-    return SceneReader(Field::root(doc, name), name).read();
+    Scene scene = SceneReader(Field::root(doc, name), name).read();
+    scene.text = yaml;
+    return scene;
   } catch (const YAML::Exception& e) {  // a check we missed must still say where
     yamlcheck::fail(name, e.mark.line >= 0 ? e.mark.line + 1 : 1, "", e.msg);
   }

@@ -98,6 +98,7 @@ struct HeatSpec {
 
 struct Scene {
   std::string file;  // path it came from
+  std::string text;  // the YAML it was read from (its hash ties checkpoints to the scene)
   int dimension = 2;
   Vector lower, upper;
   double dx = 0;

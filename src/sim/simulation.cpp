@@ -4,6 +4,7 @@
 #include "io/output.hpp"
 #include "material/elasticity.hpp"
 #include "material/return_mapping.hpp"
+#include "parallel/metis_partition.hpp"
 #include "parallel/migration.hpp"
 #include "particles/seeding.hpp"
 #include "physics/grid_velocity.hpp"
@@ -29,8 +30,6 @@ int commSize(MPI_Comm comm) {
   CALDERA_MPI(MPI_Comm_size(comm, &size));
   return size;
 }
-
-constexpr int kSortEvery = 16;  // steps between sorts of the particles by block (cache locality)
 
 }  // namespace
 
@@ -68,14 +67,9 @@ Simulation<D>::Simulation(MPI_Comm comm, const Scene& scene)
   }
 
   // Initial partition: the space-filling curve over the blocks holding particles, weighted by count.
-  {
-    std::unordered_map<BlockKey, double> weight;
-    const Vec<D>* x = P_.template as<Vec<D>>(P_.x);
-    for (std::size_t p = 0; p < P_.size(); ++p) weight[grid_.blockOf(grid_.baseNode(x[p], kernelWidth()))] += 1;
-    std::vector<std::pair<BlockKey, double>> local(weight.begin(), weight.end());
-    partition_ = Partition::spaceFillingCurve(Partition::gather(comm, local), size_);
-  }
+  partition_ = Partition::spaceFillingCurve(blockWeights(), size_);
   distribute();
+  if (scene.partitioner == "metis") rebalance();
   sortParticles();
   activateGrid();
 
@@ -112,19 +106,77 @@ void Simulation<D>::distribute() {
 }
 
 template <int D>
-void Simulation<D>::sortParticles() {
+std::vector<std::pair<BlockKey, double>> Simulation<D>::blockWeights() const {
+  std::unordered_map<BlockKey, double> weight;
   const Vec<D>* x = P_.template as<Vec<D>>(P_.x);
-  std::vector<BlockKey> key(P_.size());
-  for (std::size_t p = 0; p < P_.size(); ++p) key[p] = grid_.blockOf(grid_.baseNode(x[p], kernelWidth()));
+  for (std::size_t p = 0; p < P_.size(); ++p) weight[grid_.blockOf(grid_.baseNode(x[p], kernelWidth()))] += 1;
+  return Partition::gather(comm_, {weight.begin(), weight.end()});
+}
+
+template <int D>
+RebalanceReport Simulation<D>::rebalance() {
+  const double start = MPI_Wtime();
+  const auto blocks = blockWeights();
+  const int face = std::max(1, grid_.nodesPerBlock() / lattice_.B);
+  RebalanceReport r;
+  r.imbalance_before = partitionQuality<D>(blocks, partition_, size_, face).imbalance;
+  partition_ = scene_.partitioner == "metis" ? metisPartition<D>(comm_, blocks, size_, partition_, face)
+                                             : Partition::spaceFillingCurve(blocks, size_);
+  const PartitionQuality q = partitionQuality<D>(blocks, partition_, size_, face);
+  r.imbalance_after = q.imbalance;
+  r.edge_cut = q.edge_cut;
+  const std::size_t before = migrated_;
+  distribute();
+  const long moved = static_cast<long>(migrated_ - before);
+  long total = 0;
+  CALDERA_MPI(MPI_Allreduce(&moved, &total, 1, MPI_LONG, MPI_SUM, comm_));
+  r.moved = total;
+  r.seconds = MPI_Wtime() - start;
+  ++rebalances_;
+  lastRebalance_ = r;
+  return r;
+}
+
+template <int D>
+void Simulation<D>::maybeRebalance() {
+  constexpr int kCheckEvery = 20;  // steps between checks of the measured cost
+  if (size_ == 1 || step_ % kCheckEvery != 0) return;
+  double cost = 0;
+  for (Stage s : {Stage::P2G, Stage::Grid, Stage::Heat, Stage::G2P, Stage::Stress, Stage::Plasticity})
+    cost += timers_.seconds(s);
+  double mine = cost - costAtLastCheck_, worst = 0, sum = 0;
+  costAtLastCheck_ = cost;
+  CALDERA_MPI(MPI_Allreduce(&mine, &worst, 1, MPI_DOUBLE, MPI_MAX, comm_));
+  CALDERA_MPI(MPI_Allreduce(&mine, &sum, 1, MPI_DOUBLE, MPI_SUM, comm_));
+  const double measured = sum > 0 ? worst / (sum / size_) : 1;
+  if (measured <= scene_.rebalance_threshold) return;
+  rebalance();
+  lastRebalance_.measured_imbalance = measured;
+}
+
+template <int D>
+void Simulation<D>::sortParticles() {
+  // Canonical order: by base block, then by id. P2G sums in this order, so the result depends only
+  // on the state, not on its history (a restarted run repeats the straight one bit for bit).
+  const Vec<D>* x = P_.template as<Vec<D>>(P_.x);
+  const double* id = P_.data(P_.id);
+  std::vector<std::pair<BlockKey, double>> key(P_.size());
+  bool sorted = true;
+  for (std::size_t p = 0; p < P_.size(); ++p) {
+    key[p] = {grid_.blockOf(grid_.baseNode(x[p], kernelWidth())), id[p]};
+    sorted = sorted && (p == 0 || key[p - 1] < key[p]);
+  }
+  if (sorted) return;
   std::vector<std::size_t> order(P_.size());
   std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return key[a] < key[b]; });
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return key[a] < key[b]; });
   P_.permute(order);
 }
 
 template <int D>
 void Simulation<D>::activateGrid() {
   auto t = timers_.scope(Stage::Activate);
+  sortParticles();
   grid_.activate(P_.template as<Vec<D>>(P_.x), P_.size(), kernelWidth(), partition_);
 }
 
@@ -146,7 +198,6 @@ double Simulation<D>::stableTimeStep() const {
 template <int D>
 void Simulation<D>::step(double dt) {
   const bool moving = mechanics_.has_value();
-  if (moving && step_ % kSortEvery == 0) sortParticles();
   if (moving) activateGrid();  // static particles keep the grid of the first step
 
   withKernel(static_cast<int>(scene_.kernel), [&](auto kernel) {
@@ -183,6 +234,7 @@ void Simulation<D>::step(double dt) {
   particleSteps_ += static_cast<long>(P_.size());
   if (mechanics_) {
     distribute();
+    maybeRebalance();
     updateStress();
   }
 }

@@ -34,6 +34,15 @@ struct PlasticityReport {
   int max_iterations = 0;
 };
 
+// What a repartition did (global values).
+struct RebalanceReport {
+  double imbalance_before = 1, imbalance_after = 1;  // max/mean particle weight at block granularity
+  double measured_imbalance = 1;                     // max/mean measured step cost that triggered it
+  double edge_cut = 0;                               // halo nodes cut by the new partition
+  Index moved = 0;                                   // particles that changed rank
+  double seconds = 0;                                // partition + migration
+};
+
 template <int D>
 class Simulation {
  public:
@@ -47,6 +56,11 @@ class Simulation {
   // Runs to the scene's end time: a frame every end/frames, output, one progress line per frame on
   // rank 0, and a summary at the end. Collective.
   void run(std::ostream& progress);
+
+  // Repartitions the active blocks with the scene's partitioner and migrates the particles. Collective.
+  RebalanceReport rebalance();
+  const RebalanceReport& lastRebalance() const { return lastRebalance_; }
+  int rebalances() const { return rebalances_; }
 
   Totals totals() const;
   double time() const { return time_; }
@@ -69,6 +83,8 @@ class Simulation {
   int kernelWidth() const { return static_cast<int>(scene_.kernel) + 1; }
   int ownerOf(const Vec<D>& x) const;
   void distribute();          // migrate every particle to the owner of its base block
+  std::vector<std::pair<BlockKey, double>> blockWeights() const;  // all ranks' blocks with particle counts
+  void maybeRebalance();      // repartition when the measured step cost is too uneven
   void activateGrid();
   void sortParticles();
   void updateStress();        // elastic stress, or return mapping for sand; the wave speed
@@ -102,6 +118,9 @@ class Simulation {
   double time_ = 0;
   long step_ = 0;
   std::size_t migrated_ = 0, escaped_ = 0;
+  RebalanceReport lastRebalance_;
+  int rebalances_ = 0;
+  double costAtLastCheck_ = 0;
   long particleSteps_ = 0;  // local particles summed over steps
 };
 

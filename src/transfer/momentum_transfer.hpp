@@ -23,7 +23,7 @@ void transferMomentumToGrid(const BlockGrid<D>& grid, const Particles<D>& P, con
   const double* m = P.data(P.mass);
   const double* V0 = P.data(P.volume0);
   const int* block = grid.particleBlock().data();
-  Stencil<D, Kernel> st;
+  Stencil<D, Kernel, !Kernel::mls> st;
   for (std::size_t p = 0; p < P.size(); ++p) {
     st.compute(grid, x[p], block[p]);
     const Vec<D> mv = m[p] * v[p];
@@ -62,16 +62,20 @@ void transferVelocityToParticles(const BlockGrid<D>& grid, Particles<D>& P, cons
   Mat<D>* C = P.template as<Mat<D>>(f.C);
   Mat<D>* F = P.template as<Mat<D>>(f.F);
   const int* block = grid.particleBlock().data();
-  Stencil<D, Kernel> st;
+  const double invD = Kernel::mls ? Kernel::inverseD / (grid.lattice().dx * grid.lattice().dx) : 0;
+  Stencil<D, Kernel, !Kernel::mls> st;
   for (std::size_t p = 0; p < P.size(); ++p) {
     st.compute(grid, x[p], block[p]);
     Vec<D> vp = Vec<D>::Zero();
-    Mat<D> Cp = Mat<D>::Zero();
+    Mat<D> B = Mat<D>::Zero();  // MLS: sum N_i v_i (x_i - x_p)^T, C = D^-1 B; linear: C directly
     for (int s = 0; s < st.size; ++s) {
       const Eigen::Map<const Vec<D>> vi(nodes + static_cast<std::size_t>(st.node[s]) * K + 1);
-      vp += st.weight[s] * vi;
-      Cp += vi * st.gradient[s].transpose();
+      const Vec<D> wv = st.weight[s] * vi;
+      vp += wv;
+      if constexpr (Kernel::mls) B.noalias() += wv * st.offset[s].transpose();
+      else B.noalias() += vi * st.gradient[s].transpose();
     }
+    const Mat<D> Cp = Kernel::mls ? Mat<D>(invD * B) : B;
     v[p] = vp;
     C[p] = Cp;
     x[p] += dt * vp;

@@ -1,0 +1,61 @@
+// Benchmark: a 3D elastic (or sand) block on an N^3 grid with 8 particles per cell, float64.
+// Prints particle-steps per second, the share of each stage and bytes per particle.
+//   mpirun -n 2 build/apps/bench_mechanics [-n 64] [-steps 20] [-model fixed_corotated|unilateral_quartic] [-fill 0.5]
+#include "io/scene.hpp"
+#include "sim/simulation.hpp"
+
+#include <petscsys.h>
+
+#include <iostream>
+#include <sstream>
+
+using namespace caldera;
+
+int main(int argc, char** argv) {
+  PetscCall(PetscInitialize(&argc, &argv, nullptr, nullptr));
+  PetscInt n = 64, steps = 20;
+  PetscReal fill = 0.5;
+  char model[64] = "fixed_corotated";
+  PetscCall(PetscOptionsGetInt(nullptr, nullptr, "-n", &n, nullptr));
+  PetscCall(PetscOptionsGetInt(nullptr, nullptr, "-steps", &steps, nullptr));
+  PetscCall(PetscOptionsGetReal(nullptr, nullptr, "-fill", &fill, nullptr));
+  PetscCall(PetscOptionsGetString(nullptr, nullptr, "-model", model, sizeof model, nullptr));
+  const std::string m = model;
+  const bool sand = m != "fixed_corotated" && m != "neo_hookean";
+  const double lo = 0.5 - fill / 2, hi = 0.5 + fill / 2;
+  std::ostringstream yaml;
+  yaml << "dimension: 3\n"
+       << "domain: {lower: [0, 0, 0], upper: [1, 1, 1], dx: " << 1.0 / n << "}\n"
+       << "time: {end: 1, frames: 1, cfl: 0.4, dt_max: 1.0e-4}\n"
+       << "effects: [mechanics, gravity" << (sand ? ", plasticity" : "") << "]\n"
+       << "materials:\n  - {name: m, model: " << m << ", density: 1000, youngs_modulus: 1.0e5, poisson_ratio: 0.3"
+       << (sand ? ", friction_angle_deg: 30" : "") << "}\n"
+       << "bodies:\n  - {shape: box, lower: [" << lo << ", " << 0.1 << ", " << lo << "], upper: [" << hi << ", "
+       << 0.1 + fill << ", " << hi << "], material: m, particles_per_cell: 8}\n"
+       << "output: {write: false}\n";
+  int rank, size;
+  MPI_Comm_rank(PETSC_COMM_WORLD, &rank);
+  MPI_Comm_size(PETSC_COMM_WORLD, &size);
+  {
+    Simulation<3> sim(PETSC_COMM_WORLD, parseScene(yaml.str(), "bench_mechanics"));
+    sim.step(sim.stableTimeStep());  // warm-up: first allocation of the grid
+    const Totals t0 = sim.totals();
+    const double start = MPI_Wtime();
+    for (PetscInt s = 0; s < steps; ++s) sim.step(sim.stableTimeStep());
+    const double seconds = MPI_Wtime() - start;
+    if (rank == 0) {
+      const double ps = static_cast<double>(t0.particles) * steps;
+      std::cout << "bench_mechanics: " << m << ", grid " << n << "^3, " << t0.particles << " particles, " << steps
+                << " steps on " << size << " rank(s)\n"
+                << "  particle-steps/s        " << ps / seconds << "\n"
+                << "  particle-steps/s/rank   " << ps / seconds / size << "\n"
+                << "  seconds per step        " << seconds / steps << "\n"
+                << "  particle state          " << sim.particles().doublesPerParticle() * 8 << " bytes/particle\n";
+      std::cout << sim.summary();
+    } else {
+      (void)sim.summary();  // collective
+    }
+  }
+  PetscCall(PetscFinalize());
+  return 0;
+}
