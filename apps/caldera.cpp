@@ -1,10 +1,15 @@
 // caldera: run, check or restart a scene.
 //   caldera run scene.yaml [PETSc options]      run it (e.g. -heat_pc_type gamg -log_view)
+//   caldera restart scene.yaml [-checkpoint file] [PETSc options]
+//                                               continue from a checkpoint, on any number of ranks
 //   caldera check scene.yaml                    validate; print the resolved scene and a memory estimate
-// Exit codes: 0 ok, 1 failure, 2 bad input (nothing written), 3 numerical trouble.
+// SIGTERM or SIGINT: the step finishes, a checkpoint is written, exit code 0.
+// Exit codes: 0 ok (or stopped with a checkpoint), 1 failure, 2 bad input (nothing written),
+// 3 numerical trouble.
 #include "core/error.hpp"
 #include "io/scene.hpp"
 #include "sim/simulation.hpp"
+#include "sim/stop_request.hpp"
 
 #include <petscsys.h>
 
@@ -19,6 +24,7 @@ namespace {
 
 const char* kUsage =
     "usage: caldera run <scene.yaml> [PETSc options]\n"
+    "       caldera restart <scene.yaml> [-checkpoint <file>] [PETSc options]\n"
     "       caldera check <scene.yaml>\n";
 
 // Particle count and memory, estimated from the scene alone (no allocation).
@@ -45,8 +51,14 @@ void printEstimate(const Scene& s) {
 }
 
 template <int D>
-int runScene(const Scene& scene) {
+int runScene(const Scene& scene, bool restart) {
   Simulation<D> sim(PETSC_COMM_WORLD, scene);
+  if (restart) {
+    char path[PETSC_MAX_PATH_LEN] = "";
+    PetscBool given = PETSC_FALSE;
+    CALDERA_PETSC(PetscOptionsGetString(nullptr, nullptr, "-checkpoint", path, sizeof path, &given));
+    sim.restore(given ? std::string(path) : sim.checkpointPath());
+  }
   sim.run(std::cout);
   return kExitOk;
 }
@@ -54,7 +66,7 @@ int runScene(const Scene& scene) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc < 3 || (std::strcmp(argv[1], "run") && std::strcmp(argv[1], "check"))) {
+  if (argc < 3 || (std::strcmp(argv[1], "run") && std::strcmp(argv[1], "check") && std::strcmp(argv[1], "restart"))) {
     std::cerr << kUsage;
     return kExitBadInput;
   }
@@ -75,7 +87,9 @@ int main(int argc, char** argv) {
         printEstimate(scene);
       }
     } else {
-      code = scene.dimension == 2 ? runScene<2>(scene) : runScene<3>(scene);
+      installStopHandlers();
+      const bool restart = command == "restart";
+      code = scene.dimension == 2 ? runScene<2>(scene, restart) : runScene<3>(scene, restart);
     }
   } catch (const InputError& e) {
     if (rank == 0) std::cerr << "caldera: error: " << e.what() << "\n";

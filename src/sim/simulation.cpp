@@ -1,6 +1,7 @@
 #include "sim/simulation.hpp"
 
 #include "core/error.hpp"
+#include "io/checkpoint.hpp"
 #include "io/output.hpp"
 #include "material/elasticity.hpp"
 #include "material/return_mapping.hpp"
@@ -8,6 +9,7 @@
 #include "parallel/migration.hpp"
 #include "particles/seeding.hpp"
 #include "physics/grid_velocity.hpp"
+#include "sim/stop_request.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -340,7 +342,43 @@ void Simulation<D>::writeFrame(int frame) {
 }
 
 template <int D>
-void Simulation<D>::run(std::ostream& out) {
+void Simulation<D>::checkpoint(const std::string& path) const {
+  writeCheckpoint<D>(comm_, path, P_, {time_, step_, lastDt_, frame_}, hashScene(scene_.text));
+}
+
+template <int D>
+void Simulation<D>::restore(const std::string& path) {
+  Checkpoint<D> c = readCheckpoint<D>(comm_, path, hashScene(scene_.text));
+  const auto& mine = P_.fields();
+  const auto& theirs = c.particles.fields();
+  bool same = mine.size() == theirs.size();
+  for (std::size_t f = 0; same && f < mine.size(); ++f)
+    same = mine[f].name == theirs[f].name && mine[f].components == theirs[f].components;
+  if (!same) throw InputError(path + ": the checkpoint's particle fields do not match this scene's effects");
+  P_ = std::move(c.particles);
+  time_ = c.state.time;
+  step_ = c.state.step;
+  lastDt_ = c.state.dt;
+  frame_ = c.state.frame;
+  partition_ = Partition::spaceFillingCurve(blockWeights(), size_);
+  distribute();
+  if (scene_.partitioner == "metis") rebalance();
+  activateGrid();
+  if (heat_) heat_ = std::make_unique<HeatConduction<D>>(comm_, scene_, P_, temperature_);
+  if (mechanics_) {  // the stress is part of the state; only the wave speed is derived
+    const Mat<D>* F = P_.template as<Mat<D>>(mechanics_->F);
+    const double* material = P_.data(P_.material);
+    double cmax = 0;
+    for (std::size_t p = 0; p < P_.size(); ++p) {
+      const Material& m = materials_[static_cast<int>(material[p])];
+      cmax = std::max(cmax, waveSpeed<D>(m.elasticity, F[p], m.spec->density));
+    }
+    maxWaveSpeed_ = cmax;
+  }
+}
+
+template <int D>
+bool Simulation<D>::run(std::ostream& out) {
   const double frameTime = scene_.end_time / scene_.frames;
   const double start = MPI_Wtime();
   auto say = [&](const std::string& s) {
@@ -351,33 +389,51 @@ void Simulation<D>::run(std::ostream& out) {
     const Totals t = totals();
     os << "caldera: " << D << "D, " << t.particles << " particles on " << size_ << " rank(s), effects:";
     for (Effect e : scene_.effects) os << ' ' << effectName(e);
+    if (step_ > 0) os << "; restarted at t = " << time_ << ", step " << step_;
     os << "\n";
     say(os.str());
   }
-  writeFrame(0);
-  for (int frame = 1; frame <= scene_.frames; ++frame) {
+  if (step_ == 0) writeFrame(0);
+  const int firstFrame = frame_ + 1;
+  for (int frame = firstFrame; frame <= scene_.frames; ++frame) {
     const double target = frame * frameTime;
     const long firstStep = step_;
     const long heatIterationsBefore = heatIterations_;
-    double dt = 0;
     while (time_ < target - 1e-12 * frameTime) {
-      dt = std::min(stableTimeStep(), target - time_);
+      const double dt = std::min(stableTimeStep(), target - time_);
       if (dt < scene_.dt_min && target - time_ > scene_.dt_min)
         throw NumericalError("step " + std::to_string(step_) + ", t = " + std::to_string(time_) + ": dt = " +
                              std::to_string(dt) + " fell below time.dt_min");
       step(dt);
+      lastDt_ = dt;
+      int stop = stopRequested() ? 1 : 0, anyStop = 0;
+      CALDERA_MPI(MPI_Allreduce(&stop, &anyStop, 1, MPI_INT, MPI_MAX, comm_));
+      if (anyStop) {
+        checkpoint(checkpointPath());
+        say("stopped by a signal at t = " + std::to_string(time_) + ", step " + std::to_string(step_) +
+            "; checkpoint written to " + checkpointPath() + "\ncontinue with: caldera restart " + scene_.file +
+            "\n");
+        return false;
+      }
     }
+    frame_ = frame;
     writeFrame(frame);
+    if (scene_.checkpoint_every_frames > 0 && frame % scene_.checkpoint_every_frames == 0) {
+      auto t = timers_.scope(Stage::Output);
+      checkpoint(checkpointPath());
+    }
     const double wall = MPI_Wtime() - start;
     std::ostringstream os;
-    os << std::setprecision(4) << "frame " << frame << "/" << scene_.frames << "  t " << time_ << "  dt " << dt
+    os << std::setprecision(4) << "frame " << frame << "/" << scene_.frames << "  t " << time_ << "  dt " << lastDt_
        << "  steps " << step_ - firstStep << "  particles " << totals().particles;
     if (heat_) os << "  ksp its " << heatIterations_ - heatIterationsBefore;
     if (returnCase_ >= 0) os << "  projected " << plasticityReport_.projected;
-    os << "  wall " << wall << " s  eta " << wall / frame * (scene_.frames - frame) << " s\n";
+    const int done = frame - firstFrame + 1;
+    os << "  wall " << wall << " s  eta " << wall / done * (scene_.frames - frame) << " s\n";
     say(os.str());
   }
   say(summary());
+  return true;
 }
 
 template <int D>

@@ -54,8 +54,16 @@ class Simulation {
   // One time step of size dt. Collective.
   void step(double dt);
   // Runs to the scene's end time: a frame every end/frames, output, one progress line per frame on
-  // rank 0, and a summary at the end. Collective.
-  void run(std::ostream& progress);
+  // rank 0, and a summary at the end. Checkpoints every scene.checkpoint_every_frames frames, and
+  // when SIGTERM/SIGINT asks the run to stop (then it returns false). Collective.
+  bool run(std::ostream& progress);
+
+  // The complete state (every particle field, time, step, dt, frame, the scene's hash), in a file
+  // whose layout does not depend on the rank count, written atomically. Collective.
+  void checkpoint(const std::string& path) const;
+  // Continues from a checkpoint written by any rank count for the same scene. Collective.
+  void restore(const std::string& path);
+  std::string checkpointPath() const { return scene_.output_directory + "/checkpoint.h5"; }
 
   // Repartitions the active blocks with the scene's partitioner and migrates the particles. Collective.
   RebalanceReport rebalance();
@@ -117,6 +125,8 @@ class Simulation {
   std::unique_ptr<FrameWriter<D>> writer_;
   double time_ = 0;
   long step_ = 0;
+  int frame_ = 0;         // last completed frame
+  double lastDt_ = 0;
   std::size_t migrated_ = 0, escaped_ = 0;
   RebalanceReport lastRebalance_;
   int rebalances_ = 0;

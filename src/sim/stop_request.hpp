@@ -1,0 +1,10 @@
+// SIGTERM and SIGINT ask the run to stop: the current step finishes, a checkpoint is written and
+// the program exits cleanly. The handler only sets a flag; the ranks agree on it once per step.
+#pragma once
+
+namespace caldera {
+
+void installStopHandlers();
+bool stopRequested();  // this rank's flag (Simulation::run reduces it over the ranks)
+
+}  // namespace caldera
