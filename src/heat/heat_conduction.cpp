@@ -125,7 +125,9 @@ struct HeatConduction<D>::Impl {
     CALDERA_PETSC(PCSetType(pc, PCJACOBI));
     // 1e-10 relative to ||b|| in the true residual norm: the energy error of a step is
     // dt * sum(r) <= rtol * ~E, so 100 insulated steps conserve energy to ~1e-8 relative.
-    CALDERA_PETSC(KSPSetTolerances(ksp, 1e-10, 1e-50, PETSC_DEFAULT, 10000));
+    // No divergence test: CG on an SPD system does not diverge, and with theta^n as first guess
+    // at a huge dt the initial residual legitimately exceeds ||b|| = ||M theta / dt|| by far.
+    CALDERA_PETSC(KSPSetTolerances(ksp, 1e-10, 1e-50, 1e300, 10000));
     CALDERA_PETSC(KSPSetNormType(ksp, KSP_NORM_UNPRECONDITIONED));
     CALDERA_PETSC(KSPSetInitialGuessNonzero(ksp, PETSC_TRUE));  // theta^n is a good first guess
     CALDERA_PETSC(KSPSetFromOptions(ksp));
