@@ -9,6 +9,7 @@
 #include "parallel/migration.hpp"
 #include "particles/seeding.hpp"
 #include "physics/grid_velocity.hpp"
+#include "physics/thermomechanics.hpp"
 #include "sim/stop_request.hpp"
 
 #include <algorithm>
@@ -61,6 +62,11 @@ Simulation<D>::Simulation(MPI_Comm comm, const Scene& scene)
     }
   }
   if (scene.has(Effect::Heat)) temperature_ = P_.add("temperature", 1, FieldKind::Real, "K");
+  if (scene.has(Effect::PhaseChange)) {
+    latentHeat_ = P_.add("latent_heat", 1, FieldKind::Real, "J");
+    liquidFraction_ = P_.add("liquid_fraction", 1, FieldKind::Real, "1");
+  }
+  for (const auto& m : scene.materials) anyTables_ |= !m.tables.empty();
 
   seedBodies<D>(comm, scene, P_, temperature_);
   if (mechanics_) {
@@ -218,6 +224,7 @@ void Simulation<D>::step(double dt) {
       heatReport_ = heat_->advance(grid_, dt, step_, moving);
       heatIterations_ += heatReport_.iterations;
     }
+    if (latentHeat_ >= 0) changePhase();
     if (mechanics_) {
       {
         auto t = timers_.scope(Stage::Grid);
@@ -243,44 +250,102 @@ void Simulation<D>::step(double dt) {
 
 template <int D>
 void Simulation<D>::updateStress() {
+  const bool thermal = scene_.has(Effect::ThermalExpansion) || scene_.has(Effect::PlasticHeating) ||
+                       scene_.has(Effect::PhaseChange) || (temperature_ >= 0 && anyTables_);
+  // Scenes without couplings run the plain kernel: no temperature lookups in the particle loop.
+  if (thermal) updateStressWith<true>();
+  else updateStressWith<false>();
+}
+
+template <int D>
+template <bool Thermal>
+void Simulation<D>::updateStressWith() {
   Mat<D>* F = P_.template as<Mat<D>>(mechanics_->F);
   Mat<D>* tau = P_.template as<Mat<D>>(mechanics_->stress);
   const double* material = P_.data(P_.material);
-  double cmax = 0;
+  const double* mass = P_.data(P_.mass);
+  const double* V0 = P_.data(P_.volume0);
+  double* theta = temperature_ >= 0 ? P_.data(temperature_) : nullptr;
+  const double* liquid = liquidFraction_ >= 0 ? P_.data(liquidFraction_) : nullptr;
+  const bool expansion = scene_.has(Effect::ThermalExpansion), heating = scene_.has(Effect::PlasticHeating);
+  double cmax = 0, dissipated = 0;
   PlasticityReport report;
+  // The parameters of particle p (at its temperature when couplings are on) and its elastic F_E.
+  auto state = [&](std::size_t p, Material& m, double& stretch) {
+    const Material& base = materials_[static_cast<int>(material[p])];
+    stretch = 1;
+    if constexpr (Thermal) {
+      m = materialAt(base, theta[p], liquid ? liquid[p] : 0);
+      if (expansion) stretch = thermalStretch(*base.spec, theta[p]);
+    } else {
+      m = base;
+    }
+  };
   if (returnCase_ >= 0) {  // sand: the return mapping gives the projected F and its stress
     auto t = timers_.scope(Stage::Plasticity);
     double* eps = P_.data(plasticStrain_);
     double* kind = P_.data(returnCase_);
+    Material m;
+    double stretch;
     for (std::size_t p = 0; p < P_.size(); ++p) {
-      const Material& m = materials_[static_cast<int>(material[p])];
-      if (!m.yield) continue;
-      const PlasticUpdate<D> u = projectDeformation<D>(m.elasticity, *m.yield, F[p]);
+      if (!materials_[static_cast<int>(material[p])].yield) continue;
+      state(p, m, stretch);
+      Mat<D> Fe = Thermal ? Mat<D>(F[p] / stretch) : F[p];
+      const PlasticUpdate<D> u = projectDeformation<D>(m.elasticity, *m.yield, Fe);
+      F[p] = Thermal ? Mat<D>(Fe * stretch) : Fe;
       tau[p] = u.tau;
       eps[p] += u.plastic_strain_increment;
       kind[p] = static_cast<double>(u.kind);
       (u.kind == ReturnCase::Elastic ? report.elastic : u.kind == ReturnCase::Tip ? report.tip : report.projected)++;
       report.max_iterations = std::max(report.max_iterations, u.iterations);
-      cmax = std::max(cmax, waveSpeed<D>(m.elasticity, F[p], m.spec->density));
+      if constexpr (Thermal) {
+        if (heating) {  // the elastic energy the projection removed becomes heat on the particle
+          const double q = m.spec->taylor_quinney.value_or(0) * V0[p] * (u.psi_trial - u.psi_projected);
+          theta[p] += q / (mass[p] * m.spec->specific_heat);
+          dissipated += q;
+        }
+      }
+      cmax = std::max(cmax, waveSpeed<D>(m.elasticity, Fe, m.spec->density));
     }
   }
   {
     auto t = timers_.scope(Stage::Stress);
+    Material m;
+    double stretch;
     for (std::size_t p = 0; p < P_.size(); ++p) {
-      const Material& m = materials_[static_cast<int>(material[p])];
-      if (m.yield) continue;
-      tau[p] = kirchhoff<D>(m.elasticity, F[p]);
-      cmax = std::max(cmax, waveSpeed<D>(m.elasticity, F[p], m.spec->density));
+      if (materials_[static_cast<int>(material[p])].yield) continue;
+      state(p, m, stretch);
+      const Mat<D> Fe = Thermal ? Mat<D>(F[p] / stretch) : F[p];
+      tau[p] = kirchhoff<D>(m.elasticity, Fe);
+      cmax = std::max(cmax, waveSpeed<D>(m.elasticity, Fe, m.spec->density));
     }
   }
   maxWaveSpeed_ = cmax;
-  Index counts[3] = {report.elastic, report.tip, report.projected}, global[3];
-  CALDERA_MPI(MPI_Allreduce(counts, global, 3, MPI_INT64_T, MPI_SUM, comm_));
+  double sums[4] = {static_cast<double>(report.elastic), static_cast<double>(report.tip),
+                    static_cast<double>(report.projected), dissipated};
+  double global[4];
+  CALDERA_MPI(MPI_Allreduce(sums, global, 4, MPI_DOUBLE, MPI_SUM, comm_));
   int its = report.max_iterations;
   CALDERA_MPI(MPI_Allreduce(&its, &plasticityReport_.max_iterations, 1, MPI_INT, MPI_MAX, comm_));
-  plasticityReport_.elastic = global[0];
-  plasticityReport_.tip = global[1];
-  plasticityReport_.projected = global[2];
+  plasticityReport_.elastic = static_cast<Index>(global[0]);
+  plasticityReport_.tip = static_cast<Index>(global[1]);
+  plasticityReport_.projected = static_cast<Index>(global[2]);
+  plasticHeat_ += global[3];
+}
+
+template <int D>
+void Simulation<D>::changePhase() {
+  auto t = timers_.scope(Stage::Couplings);
+  double* theta = P_.data(temperature_);
+  double* buffer = P_.data(latentHeat_);
+  double* liquid = P_.data(liquidFraction_);
+  const double* material = P_.data(P_.material);
+  const double* mass = P_.data(P_.mass);
+  for (std::size_t p = 0; p < P_.size(); ++p) {
+    const MaterialSpec& m = *materials_[static_cast<int>(material[p])].spec;
+    liquid[p] = exchangeLatentHeat(mass[p] * m.specific_heat, *m.melting_temperature, *m.latent_heat * mass[p],
+                                   theta[p], buffer[p]);
+  }
 }
 
 template <int D>
@@ -316,6 +381,7 @@ Totals Simulation<D>::totals() const {
       local[1 + a] += m[p] * v3[a];
       local[4 + a] += L[a];
     }
+    if (latentHeat_ >= 0) local[11] += P_.data(latentHeat_)[p];
     local[7] += 0.5 * m[p] * v[p].squaredNorm();
     local[8] -= m[p] * gravity_.dot(x[p]);
     local[9] += 1;
@@ -330,7 +396,8 @@ Totals Simulation<D>::totals() const {
   t.potential = global[8];
   t.particles = static_cast<Index>(std::llround(global[9]));
   t.elastic = global[10];
-  if (heat_) t.thermal = heat_->thermalEnergy();
+  t.latent = global[11];
+  if (heat_) t.thermal = heat_->thermalEnergy() + t.latent;
   return t;
 }
 

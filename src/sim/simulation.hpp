@@ -24,7 +24,9 @@ struct Totals {
   double mass = 0;
   Eigen::Vector3d momentum = Eigen::Vector3d::Zero();
   Eigen::Vector3d angular_momentum = Eigen::Vector3d::Zero();  // about the origin; 2D: z only
-  double kinetic = 0, potential = 0, elastic = 0, thermal = 0;
+  double kinetic = 0, potential = 0, elastic = 0;
+  double thermal = 0;  // sum m c theta plus the latent heat held in phase buffers
+  double latent = 0;   // the latent heat alone
   double total_energy() const { return kinetic + potential + elastic + thermal; }
 };
 
@@ -80,6 +82,8 @@ class Simulation {
   const BlockGrid<D>& grid() const { return grid_; }
   const PlasticityReport& plasticity() const { return plasticityReport_; }
   const HeatStepReport& heatReport() const { return heatReport_; }
+  // Heat added by plastic heating so far (J, all ranks).
+  double plasticHeat() const { return plasticHeat_; }
   bool hasHeat() const { return static_cast<bool>(heat_); }
   std::size_t particlesMigrated() const { return migrated_; }
   // Particles that reached the domain edge and were held back (local count).
@@ -96,6 +100,8 @@ class Simulation {
   void activateGrid();
   void sortParticles();
   void updateStress();        // elastic stress, or return mapping for sand; the wave speed
+  template <bool Thermal> void updateStressWith();
+  void changePhase();         // latent heat between temperature and the phase buffer
   void writeFrame(int frame);
 
   MPI_Comm comm_;
@@ -118,6 +124,9 @@ class Simulation {
 
   // heat (present only with the heat effect)
   FieldId temperature_ = -1;
+  FieldId latentHeat_ = -1, liquidFraction_ = -1;  // phase change
+  bool anyTables_ = false;                         // temperature-dependent parameters
+  double plasticHeat_ = 0;                         // J added by plastic heating (global, cumulative)
   std::unique_ptr<HeatConduction<D>> heat_;
   HeatStepReport heatReport_;
   long heatIterations_ = 0;
