@@ -68,13 +68,24 @@ void transferVelocityToParticles(const BlockGrid<D>& grid, Particles<D>& P, cons
     st.compute(grid, x[p], block[p]);
     Vec<D> vp = Vec<D>::Zero();
     Mat<D> B = Mat<D>::Zero();  // MLS: sum N_i v_i (x_i - x_p)^T, C = D^-1 B; linear: C directly
+    Vec<D> gsum = Vec<D>::Zero();  // linear: sum of the gradients of the nodes that have mass
     for (int s = 0; s < st.size; ++s) {
-      const Eigen::Map<const Vec<D>> vi(nodes + static_cast<std::size_t>(st.node[s]) * K + 1);
+      const double* n = nodes + static_cast<std::size_t>(st.node[s]) * K;
+      const Eigen::Map<const Vec<D>> vi(n + 1);
       const Vec<D> wv = st.weight[s] * vi;
       vp += wv;
-      if constexpr (Kernel::mls) B.noalias() += wv * st.offset[s].transpose();
-      else B.noalias() += vi * st.gradient[s].transpose();
+      if constexpr (Kernel::mls) {
+        B.noalias() += wv * st.offset[s].transpose();
+      } else if (n[0] > 0) {
+        // A particle exactly on a grid line has a node of weight 0 but a non-zero (one-sided) hat
+        // gradient; if no particle gives that node mass, its velocity is undefined (left 0). So
+        // C = sum (v_i - v_p) grad N_i^T over the nodes with mass: the same value whenever every
+        // node has mass (sum grad N_i = 0), and no spurious -v_p grad N_j^T from an empty node j.
+        B.noalias() += vi * st.gradient[s].transpose();
+        gsum += st.gradient[s];
+      }
     }
+    if constexpr (!Kernel::mls) B.noalias() -= vp * gsum.transpose();
     const Mat<D> Cp = Kernel::mls ? Mat<D>(invD * B) : B;
     v[p] = vp;
     C[p] = Cp;
