@@ -8,7 +8,7 @@
 //
 // Exit codes: 0 ok, 2 bad input (a bad option, or any bad batch line), 3 numerical failure.
 #include <algorithm>
-#include <chrono>
+#include <time.h>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -123,6 +123,17 @@ int runPathMode(int argc, char** argv) {
   return kExitOk;
 }
 
+template <int D>
+Mat<D> rotation(std::mt19937_64& rng) {
+  std::normal_distribution<double> n;
+  Mat<D> A;
+  for (int i = 0; i < D * D; ++i) A.data()[i] = n(rng);
+  Eigen::HouseholderQR<Mat<D>> qr(A);
+  Mat<D> Q = qr.householderQ();
+  if (Q.determinant() < 0) Q.col(0) *= -1;
+  return Q;
+}
+
 // Random trial states through the return mapping: calls per second for every model and dimension,
 // for projectPrincipal (the principal-space kernel), projectDeformation (SVD + kernel + rebuild)
 // and whole batch lines (JSON in and out).
@@ -136,25 +147,25 @@ void benchmark(Model m, int n) {
   std::vector<Mat<D>> F(n);
   for (int k = 0; k < n; ++k) {
     for (int i = 0; i < D; ++i) h[k](i) = u(rng);
-    Mat<D> A = Mat<D>::Random();
-    Eigen::HouseholderQR<Mat<D>> qr(A);
-    Mat<D> R = qr.householderQ();
-    if (R.determinant() < 0) R.col(0) *= -1;
-    F[k] = R * h[k].array().exp().matrix().asDiagonal() * R.transpose().eval().reverse();
-    if (F[k].determinant() < 0) F[k].col(0) *= -1;
+    F[k] = rotation<D>(rng) * h[k].array().exp().matrix().asDiagonal() * rotation<D>(rng);
   }
-  using clock = std::chrono::steady_clock;
+  // thread CPU time: meaningful on a shared machine
+  const auto now = [] {
+    timespec t;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+    return t.tv_sec * 1e9 + t.tv_nsec;
+  };
   double sink = 0;
   long projected = 0, iterations = 0;
-  auto t0 = clock::now();
+  const double t0 = now();
   for (int k = 0; k < n; ++k) {
     const Projection<D> pr = projectPrincipal<D>(e, dp, h[k]);
     sink += pr.h(0);
     if (pr.kind == ReturnCase::Projected) ++projected, iterations += pr.iterations;
   }
-  auto t1 = clock::now();
+  const double t1 = now();
   for (int k = 0; k < n; ++k) sink += projectDeformation<D>(e, dp, F[k]).tau(0, 0);
-  auto t2 = clock::now();
+  const double t2 = now();
   const int lines = std::min(n, 200000);
   char buf[256];
   for (int k = 0; k < lines; ++k) {
@@ -164,8 +175,8 @@ void benchmark(Model m, int n) {
     if (D == 3) std::snprintf(buf + len, sizeof buf - len, "%.17g]}", std::exp(h[k](D - 1)));
     sink += processBatchLine(buf, k + 1).json.size();
   }
-  auto t3 = clock::now();
-  const auto ns = [](auto a, auto b) { return std::chrono::duration<double, std::nano>(b - a).count(); };
+  const double t3 = now();
+  const auto ns = [](double a, double b) { return b - a; };
   std::printf("%-19s %d  %9.1f %9.3g  %9.1f %9.3g  %9.1f %9.3g  %5.1f%%  %5.2f\n", modelName(m), D,
               ns(t0, t1) / n, 1e9 * n / ns(t0, t1), ns(t1, t2) / n, 1e9 * n / ns(t1, t2), ns(t2, t3) / lines,
               1e9 * lines / ns(t2, t3), 100.0 * projected / n, projected ? double(iterations) / projected : 0.0);

@@ -67,4 +67,18 @@ inline double waveSpeed(const Elasticity& e, const Mat<D>& F, double rho0) {
   return waveSpeedFromSigma<D>(e, svd(F).sigma, rho0);
 }
 
+// τ and c from one SVD: what the stress update of a non-plastic material needs per particle.
+template <int D>
+struct ElasticResponse {
+  Mat<D> tau;
+  double wave_speed;
+};
+
+template <int D>
+inline ElasticResponse<D> elasticResponse(const Elasticity& e, const Mat<D>& F, double rho0) {
+  const Svd<D> s = svd(F);
+  return {s.U * principalKirchhoff<D>(e, s.sigma).asDiagonal() * s.U.transpose(),
+          waveSpeedFromSigma<D>(e, s.sigma, rho0)};
+}
+
 }  // namespace caldera

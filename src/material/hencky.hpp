@@ -39,10 +39,10 @@ inline double henckyEnergy(const Elasticity& e, const Vec<D>& h) {
     case Model::StvkHencky:
       return e.mu * h.squaredNorm() + 0.5 * e.lambda * tr * tr;
     case Model::Quartic:
-      return kQuarticA * (e.mu * h.array().pow(4).sum() + 0.5 * e.lambda * std::pow(tr, 4));
+      return kQuarticA * (e.mu * h.array().square().square().sum() + 0.5 * e.lambda * (tr * tr) * (tr * tr));
     case Model::UnilateralQuartic: {
       const double m = std::min(tr, 0.0);
-      return kQuarticA * (e.mu * h.cwiseMin(0.0).array().pow(4).sum() + 0.5 * e.lambda * m * m * m * m);
+      return kQuarticA * (e.mu * h.cwiseMin(0.0).array().square().square().sum() + 0.5 * e.lambda * (m * m) * (m * m));
     }
     default:
       return 0;

@@ -93,8 +93,8 @@ BatchLineResult processBatchLine(const std::string& line, long lineNumber) {
   try {
     return {true, solve(line)};
   } catch (const std::exception& err) {  // InputError, and json type errors from odd values
-    json out = {{"line", lineNumber}, {"error", err.what()}};
-    return {false, out.dump(-1, ' ', false, json::error_handler_t::replace)};
+    nlohmann::ordered_json out = {{"line", lineNumber}, {"error", err.what()}};
+    return {false, out.dump(-1, ' ', false, nlohmann::ordered_json::error_handler_t::replace)};
   }
 }
 

@@ -24,7 +24,7 @@ namespace {
 template <int D>
 struct PointState {
   Mat<D> F = Mat<D>::Identity();
-  PlasticUpdate<D> last{ReturnCase::Elastic, 0, 0, 0, 0, Mat<D>::Zero()};
+  PlasticUpdate<D> last{ReturnCase::Elastic, 0, 0, 0, 0, Mat<D>::Zero(), Vec<D>::Ones()};
 };
 
 // F <- project(ΔF F): exactly the simulation's per-step update.
@@ -133,7 +133,7 @@ std::vector<PathRecord> run(const PathOptions& o) {
 
 std::string g17(double x) {
   char buf[32];
-  std::snprintf(buf, sizeof buf, "%.17g", x);
+  std::snprintf(buf, sizeof buf, "%.17g", x + 0.0);  // + 0.0: no "-0"
   return buf;
 }
 

@@ -134,6 +134,7 @@ struct PlasticUpdate {
   double psi_trial, psi_projected;   // energy per reference volume before/after (plastic heating)
   double plastic_strain_increment;   // |h_trial - h|_2 in principal Hencky strain
   Mat<D> tau;                        // Kirchhoff stress of the projected state
+  Vec<D> fhat;                       // singular values of the new F: waveSpeedFromSigma(e, fhat, ρ0)
 };
 
 // The per-particle plasticity step: F = U exp(h_trial) V^T -> U exp(h) V^T, plus τ of the result
@@ -158,6 +159,7 @@ inline PlasticUpdate<D> projectDeformation(const Elasticity& e, const DruckerPra
     F = s.U * pr.h.array().exp().matrix().asDiagonal() * s.V.transpose();
   }
   out.tau = s.U * pr.tau.asDiagonal() * s.U.transpose();
+  out.fhat = pr.kind == ReturnCase::Elastic ? s.sigma : Vec<D>(pr.h.array().exp().matrix());
   return out;
 }
 
