@@ -41,7 +41,7 @@ Simulation<D>::Simulation(MPI_Comm comm, const Scene& scene)
     : comm_(comm),
       size_(commSize(comm)),
       scene_(scene),
-      materials_(resolveMaterials(scene)),
+      materials_(resolveMaterials(scene_)),  // scene_: Material::spec points into it
       lattice_(toVec<D>(scene.lower), toVec<D>(scene.upper), scene.dx, scene.block_size),
       partition_(size_),
       grid_(comm, lattice_) {

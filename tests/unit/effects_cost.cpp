@@ -1,0 +1,154 @@
+// Nothing runs that a scene did not ask for: for each effect, a scene without it allocates none of
+// its particle fields, enters none of its kernels (stage timer call counts) and creates none of its
+// PETSc objects (KSP, Mat and Vec creations counted from PETSc's own object log over the
+// Simulation's construction and steps; PetscLogDefaultBegin turns the counting on).
+#include "sim/simulation.hpp"
+
+#include <gtest/gtest.h>
+#include <mpi.h>
+#include <petscksp.h>
+#include <petsclog.h>
+#include <petsc/private/logimpl.h>  // PetscLogObjCreateDefault: the object counter -log_view uses
+
+#include <set>
+#include <sstream>
+#include <string>
+
+namespace caldera {
+namespace {
+
+std::string scene(const std::string& effects, bool sand) {
+  std::ostringstream os;
+  os << "dimension: 2\ndomain: {lower: [0, 0], upper: [0.4, 0.4], dx: 0.02}\ntime: {end: 1.0, dt_max: 1.0e-3}\n"
+     << "effects: [" << effects << "]\nmaterials:\n"
+     << "  - {name: m, model: " << (sand ? "unilateral_quartic" : "fixed_corotated")
+     << ", density: 1600, youngs_modulus: 1.0e6, poisson_ratio: 0.3, friction_angle_deg: 30,\n"
+     << "     specific_heat: 800, conductivity: 1, expansion_coefficient: 1.0e-5, reference_temperature: 300,\n"
+     << "     taylor_quinney: 0.9, melting_temperature: 1000, latent_heat: 1.0e5}\n"
+     << "bodies:\n  - {shape: box, lower: [0.1, 0.04], upper: [0.3, 0.2], material: m, velocity: [0, -1], "
+        "temperature: 320}\n";
+  if (effects.find("heat") != std::string::npos) os << "boundaries: {y_lower: {temperature: 300}}\n";
+  os << "output: {write: false}\n";
+  return os.str();
+}
+
+// Objects of one PETSc class created so far, over all log stages.
+int creations(PetscClassId id) {
+  PetscStageLog log;
+  PetscLogGetStageLog(&log);
+  int k = -1;  // the class's index in the registry, which indexes every stage's class log
+  for (int c = 0; c < log->classLog->numClasses; ++c)
+    if (log->classLog->classInfo[c].classid == id) k = c;
+  EXPECT_GE(k, 0) << "class not registered";
+  int n = 0;
+  for (int s = 0; s < log->numStages; ++s) {
+    const PetscClassPerfLog c = log->stageInfo[s].classLog;
+    if (k >= 0 && k < c->numClasses) n += c->classInfo[k].creations;
+  }
+  return n;
+}
+
+struct EffectRun {
+  std::set<std::string> fields;
+  long calls[static_cast<int>(Stage::Count)];
+  int ksp = 0, mat = 0, vec = 0;
+  bool hasHeat = false;
+  long calls_of(Stage s) const { return calls[static_cast<int>(s)]; }
+};
+
+EffectRun run(const std::string& effects, bool sand = false, int steps = 5) {
+  static bool logging = [] {
+    PetscLogDefaultBegin();
+    // PETSc 3.18 counts creations per class only when the object-create hook is set, which
+    // PetscLogDefaultBegin alone does not do: set it to PETSc's own default counter.
+    if (!PetscLogPHC) PetscLogPHC = PetscLogObjCreateDefault;
+    VecInitializePackage();
+    MatInitializePackage();
+    KSPInitializePackage();
+    return true;
+  }();
+  (void)logging;
+  const int ksp0 = creations(KSP_CLASSID), mat0 = creations(MAT_CLASSID), vec0 = creations(VEC_CLASSID);
+  EffectRun r;
+  {
+    Simulation<2> sim(PETSC_COMM_WORLD, parseScene(scene(effects, sand), "effects.yaml"));
+    for (int n = 0; n < steps; ++n) sim.step(sim.stableTimeStep());
+    for (const auto& f : sim.particles().fields()) r.fields.insert(f.name);
+    for (int s = 0; s < static_cast<int>(Stage::Count); ++s) r.calls[s] = sim.timers().calls(static_cast<Stage>(s));
+    r.hasHeat = sim.hasHeat();
+  }
+  r.ksp = creations(KSP_CLASSID) - ksp0;
+  r.mat = creations(MAT_CLASSID) - mat0;
+  r.vec = creations(VEC_CLASSID) - vec0;
+  return r;
+}
+
+const std::set<std::string> kBase = {"id", "material", "mass", "volume0", "position", "velocity"};
+std::set<std::string> with(std::set<std::string> s, std::initializer_list<const char*> more) {
+  for (const char* m : more) s.insert(m);
+  return s;
+}
+
+}  // namespace
+
+TEST(Effects, MechanicsOnlyHasNoHeatNoPlasticityNoPetscObjects) {
+  const EffectRun r = run("mechanics");
+  EXPECT_EQ(r.fields, with(kBase, {"F", "C", "stress"}));
+  EXPECT_FALSE(r.hasHeat);
+  EXPECT_EQ(r.calls_of(Stage::Heat), 0);
+  EXPECT_EQ(r.calls_of(Stage::Plasticity), 0);
+  EXPECT_EQ(r.calls_of(Stage::Couplings), 0);
+  EXPECT_EQ(r.calls_of(Stage::P2G), 5);
+  EXPECT_EQ(r.calls_of(Stage::G2P), 5);
+  EXPECT_EQ(r.calls_of(Stage::Stress), 6);  // once at construction, once per step
+  EXPECT_EQ(r.ksp, 0);
+  EXPECT_EQ(r.mat, 0);
+  EXPECT_EQ(r.vec, 0);
+}
+
+TEST(Effects, HeatOnlyHasNoMechanics) {
+  const EffectRun r = run("heat");
+  EXPECT_EQ(r.fields, with(kBase, {"temperature"}));
+  EXPECT_TRUE(r.hasHeat);
+  EXPECT_EQ(r.calls_of(Stage::Heat), 5);
+  // (Migration runs once, at construction: the initial distribution of the particles.)
+  EXPECT_EQ(r.calls_of(Stage::Migration), 1);
+  for (Stage s : {Stage::P2G, Stage::Halo, Stage::Grid, Stage::G2P, Stage::Stress, Stage::Plasticity,
+                  Stage::Couplings})
+    EXPECT_EQ(r.calls_of(s), 0) << stageName(s);
+  // Positive control for the object count: the heat effect does create its one KSP (and Mat, Vecs).
+  EXPECT_EQ(r.ksp, 1);
+  EXPECT_GT(r.mat, 0);
+  EXPECT_GT(r.vec, 0);
+}
+
+TEST(Effects, PlasticityOnlyWhereAsked) {
+  const EffectRun elastic = run("mechanics, plasticity", false);  // plasticity on, but no sand material
+  EXPECT_EQ(elastic.fields, with(kBase, {"F", "C", "stress"}));
+  EXPECT_EQ(elastic.calls_of(Stage::Plasticity), 0);
+  const EffectRun sandNoPlasticity = run("mechanics", true);  // a sand model without the plasticity effect
+  EXPECT_EQ(sandNoPlasticity.fields, with(kBase, {"F", "C", "stress"}));
+  EXPECT_EQ(sandNoPlasticity.calls_of(Stage::Plasticity), 0);
+  const EffectRun sand = run("mechanics, plasticity", true);
+  EXPECT_EQ(sand.fields, with(kBase, {"F", "C", "stress", "plastic_strain", "return_case"}));
+  EXPECT_EQ(sand.calls_of(Stage::Plasticity), 6);
+  EXPECT_EQ(sand.ksp, 0);
+  EXPECT_FALSE(sand.hasHeat);
+}
+
+TEST(Effects, CouplingsOnlyWhereAsked) {
+  const EffectRun heat = run("mechanics, plasticity, heat", true);
+  EXPECT_EQ(heat.fields, with(kBase, {"F", "C", "stress", "plastic_strain", "return_case", "temperature"}));
+  EXPECT_EQ(heat.calls_of(Stage::Couplings), 0);
+  EXPECT_EQ(heat.calls_of(Stage::Heat), 5);
+  EXPECT_EQ(heat.ksp, 1);
+  const EffectRun phase = run("mechanics, plasticity, heat, phase_change", true);
+  EXPECT_EQ(phase.fields, with(kBase, {"F", "C", "stress", "plastic_strain", "return_case", "temperature",
+                                       "latent_heat", "liquid_fraction"}));
+  EXPECT_EQ(phase.calls_of(Stage::Couplings), 5);
+  const EffectRun all = run("mechanics, plasticity, heat, thermal_expansion, plastic_heating", true);
+  EXPECT_EQ(all.fields, with(kBase, {"F", "C", "stress", "plastic_strain", "return_case", "temperature"}));
+  EXPECT_EQ(all.calls_of(Stage::Couplings), 0);  // no phase change: its kernel never runs
+}
+
+}  // namespace caldera
