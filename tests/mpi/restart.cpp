@@ -1,0 +1,371 @@
+// Checkpoint and restart of a sand scene (mechanics, gravity, plasticity: a block of sand thrown
+// onto a sticky floor, so that the return mapping projects from the first steps). 20 steps straight
+// against 10 steps + checkpoint + restore into a new Simulation + 10 steps, every step's dt from
+// stableTimeStep(). The 1-rank runs are on rank 0's own communicator (MPI_Comm_split), the
+// 2-rank runs on PETSC_COMM_WORLD; checkpoints go to a temporary directory made by rank 0.
+// Checked:
+//   - SameRankCountIsBitwise (1 rank, then 2 ranks): every dt of the restarted half equals the
+//     straight run's bit for bit, and every field of every particle (id, material, mass, volume0,
+//     position, velocity, F, C, stress, plastic_strain, return_case), sorted by id, is bitwise equal
+//     after 20 steps; plastic projections did happen (plastic_strain > 0 somewhere).
+//     On 2 ranks the restored Simulation repartitions (the checkpoint does not store the
+//     partition), so there are two references: one that calls rebalance() after step 10 as a
+//     restore does (same partitioner, sfc: bitwise by construction of the canonical order), and a
+//     plain straight run, also asserted bitwise: it is, because the curve cut of the restored run
+//     falls where the constructor put it (10 steps move few particles across blocks). Should a
+//     scene change move the cut, the plain comparison would still hold to round-off (~1e-16), not
+//     bitwise: the halo sums are grouped by rank.
+//   - AcrossRankCounts: checkpoint on 2 ranks, restore on 1 (and checkpoint on 1, restore on 2):
+//     after the 10 restarted steps dt agrees to 1e-12 relative, positions to 1e-12 relative,
+//     velocities to 1e-12 of the speed scale, with the straight run on the checkpoint's rank count.
+//   - DamagedOrForeignCheckpointIsRefused: a truncated checkpoint and one from another scene
+//     make restore() throw InputError on every rank, and the Simulation is left as it was.
+#include "core/error.hpp"
+#include "io/scene.hpp"
+#include "sim/simulation.hpp"
+
+#include <gtest/gtest.h>
+#include <petscsys.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace caldera {
+namespace {
+namespace fs = std::filesystem;
+
+int rankOf(MPI_Comm comm) {
+  int r;
+  MPI_Comm_rank(comm, &r);
+  return r;
+}
+int sizeOf(MPI_Comm comm) {
+  int s;
+  MPI_Comm_size(comm, &s);
+  return s;
+}
+
+std::string sandText(const std::string& partitioner, int seed = 1) {
+  return "dimension: 2\n"
+         "domain: {lower: [0, 0], upper: [1, 0.5], dx: 0.005}\n"
+         "kernel: quadratic\n"
+         "time: {end: 1.0, frames: 10, cfl: 0.5, dt_max: 2.0e-4}\n"
+         "effects: [mechanics, gravity, plasticity]\n"
+         "seed: " + std::to_string(seed) + "\n"
+         "materials:\n"
+         "  - {name: sand, model: unilateral_quartic, density: 1600, youngs_modulus: 1.0e6, poisson_ratio: 0.3, friction_angle_deg: 33}\n"
+         "bodies:\n"
+         "  - {shape: box, lower: [0.40, 0.011], upper: [0.60, 0.15], material: sand, particles_per_cell: 4, jitter: true, velocity: [0.5, -2.0]}\n"
+         "boundaries:\n"
+         "  default: {type: separating, friction: 0.5}\n"
+         "  y_lower: {type: sticky}\n"
+         "parallel: {partitioner: " + partitioner + ", rebalance_threshold: 1.0e9}\n"
+         "output: {write: false}\n";
+}
+
+Scene sand(const std::string& partitioner = "sfc", int seed = 1) {
+  return parseScene(sandText(partitioner, seed), "restart-sand");
+}
+
+// A directory every rank of PETSC_COMM_WORLD sees, made by rank 0 and removed by the destructor.
+struct TempDir {
+  std::string path;
+  TempDir() {
+    char buf[4096] = "";
+    if (rankOf(PETSC_COMM_WORLD) == 0) {
+      std::string tmpl = (fs::temp_directory_path() / "caldera-restart-XXXXXX").string();
+      std::strncpy(buf, tmpl.c_str(), sizeof buf - 1);
+      if (!mkdtemp(buf)) buf[0] = 0;
+    }
+    MPI_Bcast(buf, sizeof buf, MPI_CHAR, 0, PETSC_COMM_WORLD);
+    MPI_Barrier(PETSC_COMM_WORLD);
+    path = buf;
+  }
+  ~TempDir() {
+    MPI_Barrier(PETSC_COMM_WORLD);
+    if (rankOf(PETSC_COMM_WORLD) == 0 && !path.empty()) fs::remove_all(path);
+  }
+};
+
+// Every field of every particle, one row per particle sorted by id, on rank 0 (collective).
+struct State {
+  std::vector<std::vector<double>> rows;
+  std::vector<std::string> names;
+  std::vector<int> offsets;  // first column of each field
+};
+
+template <int D>
+State gather(const Simulation<D>& sim, MPI_Comm comm) {
+  const auto& P = sim.particles();
+  State s;
+  int width = 0;
+  for (const auto& f : P.fields()) {
+    s.names.push_back(f.name);
+    s.offsets.push_back(width);
+    width += f.components;
+  }
+  std::vector<double> mine;
+  mine.reserve(P.size() * width);
+  for (std::size_t p = 0; p < P.size(); ++p)
+    for (const auto& f : P.fields())
+      for (int c = 0; c < f.components; ++c) mine.push_back(f.values[p * f.components + c]);
+  const int size = sizeOf(comm);
+  int count = static_cast<int>(mine.size());
+  std::vector<int> counts(size), displs(size, 0);
+  MPI_Gather(&count, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, comm);
+  std::vector<double> all;
+  if (rankOf(comm) == 0) {
+    for (int r = 1; r < size; ++r) displs[r] = displs[r - 1] + counts[r - 1];
+    all.resize(displs[size - 1] + counts[size - 1]);
+  }
+  MPI_Gatherv(mine.data(), count, MPI_DOUBLE, all.data(), counts.data(), displs.data(), MPI_DOUBLE, 0, comm);
+  for (std::size_t k = 0; k + width <= all.size(); k += width)
+    s.rows.emplace_back(all.begin() + k, all.begin() + k + width);
+  const int idCol = s.offsets[P.id];
+  std::sort(s.rows.begin(), s.rows.end(), [&](const auto& a, const auto& b) { return a[idCol] < b[idCol]; });
+  return s;
+}
+
+struct Result {
+  State state;
+  std::vector<double> dts;
+  double maxPlasticStrain = 0;
+};
+
+template <int D>
+void finish(Simulation<D>& sim, MPI_Comm comm, Result& r) {
+  r.state = gather(sim, comm);
+  const FieldId eps = sim.particles().find("plastic_strain");
+  EXPECT_GE(eps, 0);
+  double local = 0;
+  for (std::size_t p = 0; eps >= 0 && p < sim.particles().size(); ++p)
+    local = std::max(local, sim.particles().data(eps)[p]);
+  MPI_Allreduce(&local, &r.maxPlasticStrain, 1, MPI_DOUBLE, MPI_MAX, comm);
+}
+
+// 20 steps straight; `rebalanceAfter10`: call rebalance() after step 10 (as a restore repartitions).
+Result straight(MPI_Comm comm, const Scene& scene, bool rebalanceAfter10) {
+  Simulation<2> sim(comm, scene);
+  Result r;
+  for (int s = 0; s < 20; ++s) {
+    r.dts.push_back(sim.stableTimeStep());
+    sim.step(r.dts.back());
+    if (s == 9 && rebalanceAfter10) sim.rebalance();
+  }
+  finish(sim, comm, r);
+  return r;
+}
+
+// The first 10 steps, then a checkpoint to `path`. Collective over comm.
+void firstHalf(MPI_Comm comm, const Scene& scene, const std::string& path) {
+  Simulation<2> sim(comm, scene);
+  for (int s = 0; s < 10; ++s) sim.step(sim.stableTimeStep());
+  sim.checkpoint(path);
+}
+
+// A new Simulation restored from `path`, then 10 steps. Collective over comm.
+Result secondHalf(MPI_Comm comm, const Scene& scene, const std::string& path) {
+  Simulation<2> sim(comm, scene);
+  sim.restore(path);
+  EXPECT_EQ(sim.steps(), 10);
+  Result r;
+  for (int s = 0; s < 10; ++s) {
+    r.dts.push_back(sim.stableTimeStep());
+    sim.step(r.dts.back());
+  }
+  EXPECT_EQ(sim.steps(), 20);
+  finish(sim, comm, r);
+  return r;
+}
+
+// Rank 0 of the comparison: the differences of the last state; bitwise = every bit of every field.
+struct Difference {
+  bool bitwise = true;
+  double dx = 0, dv = 0, ddt = 0;  // max relative position, velocity / speed scale, dt
+  std::string firstMismatch;
+};
+
+Difference compare(const Result& a, const Result& b, const std::vector<double>& dtsA) {
+  Difference d;
+  EXPECT_EQ(a.state.rows.size(), b.state.rows.size());
+  EXPECT_EQ(a.state.names, b.state.names);
+  if (a.state.rows.size() != b.state.rows.size() || a.state.names != b.state.names) {
+    d.bitwise = false;
+    return d;
+  }
+  const auto col = [&](const char* name) {
+    for (std::size_t f = 0; f < a.state.names.size(); ++f)
+      if (a.state.names[f] == name) return a.state.offsets[f];
+    ADD_FAILURE() << name;
+    return 0;
+  };
+  const int x = col("position"), v = col("velocity");
+  const double speed = 2.0;
+  for (std::size_t k = 0; k < a.state.rows.size(); ++k) {
+    const auto &p = a.state.rows[k], &q = b.state.rows[k];
+    if (std::memcmp(p.data(), q.data(), p.size() * sizeof(double)) != 0 && d.bitwise) {
+      d.bitwise = false;
+      for (std::size_t c = 0; c < p.size(); ++c)
+        if (std::memcmp(&p[c], &q[c], sizeof(double)) != 0) {
+          std::size_t f = 0;
+          while (f + 1 < a.state.offsets.size() && a.state.offsets[f + 1] <= static_cast<int>(c)) ++f;
+          char buf[200];
+          std::snprintf(buf, sizeof buf, "particle row %zu, field %s: %.17g vs %.17g", k, a.state.names[f].c_str(),
+                        p[c], q[c]);
+          d.firstMismatch = buf;
+          break;
+        }
+    }
+    d.dx = std::max(d.dx, std::hypot(p[x] - q[x], p[x + 1] - q[x + 1]) / std::hypot(p[x], p[x + 1]));
+    d.dv = std::max(d.dv, std::hypot(p[v] - q[v], p[v + 1] - q[v + 1]) / speed);
+  }
+  // the restarted half's dts against the last 10 of the straight run
+  for (std::size_t s = 0; s < b.dts.size(); ++s) {
+    const double ref = dtsA[10 + s];
+    if (std::memcmp(&ref, &b.dts[s], sizeof(double)) != 0) d.bitwise = false;
+    d.ddt = std::max(d.ddt, std::abs(ref - b.dts[s]) / ref);
+  }
+  return d;
+}
+
+void report(const char* what, const Difference& d) {
+  std::printf("%-44s bitwise %-3s  max rel dx %.2e  max dv/2 m/s %.2e  max rel ddt %.2e  %s\n", what,
+              d.bitwise ? "yes" : "no", d.dx, d.dv, d.ddt, d.firstMismatch.c_str());
+}
+
+TEST(Restart, SameRankCountIsBitwise) {
+  ASSERT_EQ(sizeOf(PETSC_COMM_WORLD), 2) << "run on 2 ranks";
+  TempDir dir;
+  ASSERT_FALSE(dir.path.empty());
+  const Scene scene = sand("sfc");
+  const int rank = rankOf(PETSC_COMM_WORLD);
+
+  // 1 rank, on rank 0's own communicator.
+  MPI_Comm self;
+  MPI_Comm_split(PETSC_COMM_WORLD, rank, 0, &self);
+  if (rank == 0) {
+    const Result ref = straight(self, scene, false);
+    firstHalf(self, scene, dir.path + "/one.h5");
+    const Result restarted = secondHalf(self, scene, dir.path + "/one.h5");
+    const Difference d = compare(ref, restarted, ref.dts);
+    report("1 rank: straight vs restarted", d);
+    EXPECT_TRUE(d.bitwise) << d.firstMismatch;
+    EXPECT_GT(ref.maxPlasticStrain, 0) << "no plastic flow: the scene does not exercise the plastic state";
+    std::printf("  %zu particles, max plastic strain %.3e\n", ref.state.rows.size(), ref.maxPlasticStrain);
+  }
+  MPI_Barrier(PETSC_COMM_WORLD);
+  MPI_Comm_free(&self);
+
+  // 2 ranks.
+  MPI_Comm comm = PETSC_COMM_WORLD;
+  const Result ref = straight(comm, scene, true);
+  const Result plain = straight(comm, scene, false);
+  firstHalf(comm, scene, dir.path + "/two.h5");
+  const Result restarted = secondHalf(comm, scene, dir.path + "/two.h5");
+  if (rank == 0) {
+    const Difference d = compare(ref, restarted, ref.dts);
+    report("2 ranks: straight (+rebalance) vs restarted", d);
+    EXPECT_TRUE(d.bitwise) << d.firstMismatch;
+    const Difference e = compare(plain, restarted, plain.dts);
+    report("2 ranks: straight (no rebalance) vs restarted", e);
+    EXPECT_TRUE(e.bitwise) << e.firstMismatch;
+    EXPECT_LE(e.dx, 1e-12);
+    EXPECT_LE(e.dv, 1e-12);
+    EXPECT_LE(e.ddt, 1e-12);
+    EXPECT_GT(ref.maxPlasticStrain, 0);
+  }
+}
+
+TEST(Restart, AcrossRankCounts) {
+  ASSERT_EQ(sizeOf(PETSC_COMM_WORLD), 2) << "run on 2 ranks";
+  TempDir dir;
+  ASSERT_FALSE(dir.path.empty());
+  const Scene scene = sand("sfc");
+  const int rank = rankOf(PETSC_COMM_WORLD);
+  MPI_Comm comm = PETSC_COMM_WORLD, self;
+  MPI_Comm_split(PETSC_COMM_WORLD, rank, 0, &self);
+
+  // checkpoint on 2 ranks, restore on 1
+  const Result ref2 = straight(comm, scene, false);
+  firstHalf(comm, scene, dir.path + "/from2.h5");
+  if (rank == 0) {
+    const Result on1 = secondHalf(self, scene, dir.path + "/from2.h5");
+    const Difference d = compare(ref2, on1, ref2.dts);
+    report("checkpoint on 2 ranks, restore on 1", d);
+    EXPECT_LE(d.dx, 1e-12);
+    EXPECT_LE(d.dv, 1e-12);
+    EXPECT_LE(d.ddt, 1e-12);
+  }
+  MPI_Barrier(comm);
+
+  // checkpoint on 1 rank, restore on 2
+  Result ref1;
+  if (rank == 0) {
+    ref1 = straight(self, scene, false);
+    firstHalf(self, scene, dir.path + "/from1.h5");
+  }
+  MPI_Barrier(comm);
+  const Result on2 = secondHalf(comm, scene, dir.path + "/from1.h5");
+  if (rank == 0) {
+    const Difference d = compare(ref1, on2, ref1.dts);
+    report("checkpoint on 1 rank, restore on 2", d);
+    EXPECT_LE(d.dx, 1e-12);
+    EXPECT_LE(d.dv, 1e-12);
+    EXPECT_LE(d.ddt, 1e-12);
+  }
+  MPI_Barrier(comm);
+  MPI_Comm_free(&self);
+}
+
+TEST(Restart, DamagedOrForeignCheckpointIsRefused) {
+  ASSERT_EQ(sizeOf(PETSC_COMM_WORLD), 2) << "run on 2 ranks";
+  TempDir dir;
+  ASSERT_FALSE(dir.path.empty());
+  MPI_Comm comm = PETSC_COMM_WORLD;
+  const int rank = rankOf(comm);
+  const std::string good = dir.path + "/good.h5", cut = dir.path + "/truncated.h5",
+                    foreign = dir.path + "/foreign.h5";
+  firstHalf(comm, sand("sfc"), good);
+  firstHalf(comm, sand("sfc", 2), foreign);  // another scene: a different seed, same fields
+  if (rank == 0) {
+    fs::copy_file(good, cut);
+    fs::resize_file(cut, fs::file_size(good) / 2);
+  }
+  MPI_Barrier(comm);
+
+  Simulation<2> sim(comm, sand("sfc"));
+  sim.step(sim.stableTimeStep());
+  const Totals before = sim.totals();
+  for (const std::string& path : {cut, foreign}) {
+    bool refused = false;
+    try {
+      sim.restore(path);
+    } catch (const InputError& e) {
+      refused = true;
+      if (rank == 0) std::printf("refused %s: %s\n", fs::path(path).filename().c_str(), e.what());
+    } catch (const std::exception& e) {
+      ADD_FAILURE() << path << ": not an InputError: " << e.what();
+    }
+    EXPECT_TRUE(refused) << path << " was accepted";
+    MPI_Barrier(comm);
+  }
+  // Refusing left the Simulation as it was: it still steps and holds the same particles.
+  EXPECT_EQ(sim.steps(), 1);
+  const Totals after = sim.totals();
+  EXPECT_EQ(after.particles, before.particles);
+  EXPECT_EQ(after.mass, before.mass);
+  EXPECT_EQ(after.momentum, before.momentum);
+  sim.step(sim.stableTimeStep());
+  // and the good one is accepted
+  EXPECT_NO_THROW(sim.restore(good));
+  EXPECT_EQ(sim.steps(), 10);
+}
+
+}  // namespace
+}  // namespace caldera
