@@ -1,0 +1,655 @@
+#!/usr/bin/python3
+"""Accuracy-versus-cost studies for Caldera.
+
+A study (scripts/studies/<name>.yaml) is a base scene plus sweeps of settings. Every case is one
+`caldera run` of a generated scene in its own folder; its error is computed here from the last
+output frame, its cost is the wall time of the process. Results go to CSV, PNG plots and a
+markdown report with the Pareto front (for a target error, the cheapest settings).
+
+  scripts/study.py run scripts/studies/heat.yaml [--ranks N] [--out DIR] [--caldera PATH]
+  scripts/study.py report DIR [DIR ...] [--doc docs/accuracy.md] [--figures docs/figures]
+  scripts/study.py report-all [--ranks N] [--caldera PATH]   # run every default study, write docs/accuracy.md
+  scripts/study.py list scripts/studies/heat.yaml           # the cases, without running them
+
+Resumable: a case whose folder holds a result.json (for the same settings) is not rerun; delete the
+folder (or pass --force) to rerun it. The default study folder is output/studies/<name>.
+
+Study file keys:
+  name, kind (heat_mode | sand_collapse), description
+  base:      the scene (a YAML mapping, as in docs/scene.md); output is set by the runner
+  analysis:  parameters of the kind (see HeatMode / SandCollapse below)
+  defaults:  settings applied to every case (same keys as sweeps)
+  sweeps:    list of {name, product: {key: [values]}, cases: [{key: value}], set: {key: value}}
+             `product` is the cartesian product; `cases` are listed cases; `set` applies to both.
+Setting keys: a dotted path into the scene (`domain.dx`, `kernel`, `heat.integrator`,
+`time.cfl`, `materials.0.model`), or one of the runner's own keys:
+  ppc        particles per cell per axis (n: n^dimension per cell)
+  steps      heat: number of time steps to the end time (heat.dt = end / steps)
+  petsc      PETSc options passed on the command line, e.g. "-heat_ksp_rtol 1e-6 -heat_pc_type gamg"
+"""
+import argparse
+import copy
+import csv
+import hashlib
+import json
+import math
+import os
+import re
+import shutil
+import subprocess
+import sys
+import time
+
+import numpy as np
+import yaml
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+DEFAULT_STUDIES = ["scripts/studies/heat.yaml", "scripts/studies/sand.yaml"]
+MPI_ENV = {"OMPI_ALLOW_RUN_AS_ROOT": "1", "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM": "1",
+           "OMPI_MCA_rmaps_base_oversubscribe": "1", "OMP_NUM_THREADS": "1"}
+RUNNER_KEYS = ("ppc", "steps", "petsc")
+
+
+# ----------------------------------------------------------------------------------------------
+# Study definition and cases
+
+def load_study(path):
+    with open(path) as f:
+        study = yaml.safe_load(f)
+    for key in ("name", "kind", "base", "sweeps"):
+        if key not in study:
+            sys.exit(f"{path}: missing key '{key}'")
+    if study["kind"] not in KINDS:
+        sys.exit(f"{path}: kind must be one of {sorted(KINDS)}, got {study['kind']}")
+    study["path"] = path
+    return study
+
+
+def expand_cases(study):
+    """Every case: {'settings': {...}, 'sweep': name}; identical settings are one case."""
+    defaults = study.get("defaults", {}) or {}
+    out, seen = [], {}
+    for sweep in study["sweeps"]:
+        fixed = dict(defaults)
+        fixed.update(sweep.get("set", {}) or {})
+        combos = []
+        product = sweep.get("product", {}) or {}
+        if product:
+            keys = list(product)
+            grids = [[]]
+            for k in keys:
+                grids = [g + [(k, v)] for g in grids for v in product[k]]
+            combos += [dict(g) for g in grids]
+        combos += [dict(c) for c in (sweep.get("cases", []) or [])]
+        if not combos:
+            combos = [{}]
+        for c in combos:
+            settings = dict(fixed)
+            settings.update(c)
+            key = case_id(settings)
+            if key in seen:
+                seen[key]["sweeps"].append(sweep["name"])
+                continue
+            case = {"id": key, "settings": settings, "sweeps": [sweep["name"]]}
+            seen[key] = case
+            out.append(case)
+    return out
+
+
+def fmt_value(v):
+    if isinstance(v, float):
+        return f"{v:.6g}"
+    return str(v)
+
+
+def case_id(settings):
+    """A readable, stable folder name: short key=value pairs plus a hash of all settings."""
+    text = json.dumps(settings, sort_keys=True, default=str)
+    digest = hashlib.sha1(text.encode()).hexdigest()[:8]
+    parts = []
+    for k in sorted(settings):
+        short = k.split(".")[-1]
+        v = re.sub(r"[^A-Za-z0-9.+-]+", "", fmt_value(settings[k]).replace(" ", ""))[:18]
+        parts.append(f"{short}{v}")
+    name = "_".join(parts)[:80]
+    return f"{name}_{digest}" if name else digest
+
+
+def set_path(scene, dotted, value):
+    keys = dotted.split(".")
+    node = scene
+    for k in keys[:-1]:
+        if isinstance(node, list):
+            node = node[int(k)]
+        else:
+            node = node.setdefault(k, {})
+    last = keys[-1]
+    if isinstance(node, list):
+        node[int(last)] = value
+    else:
+        node[last] = value
+
+
+def label(settings, varying, defaults=None):
+    """The settings that vary in the study; with defaults, only those that differ from them."""
+    keys = [k for k in varying if k in settings and (defaults is None or k not in defaults
+                                                         or fmt_value(defaults[k]) != fmt_value(settings[k]))]
+    return ", ".join(f"{k.split('.')[-1]}={fmt_value(settings[k])}" for k in keys) or "defaults"
+
+
+# ----------------------------------------------------------------------------------------------
+# Kinds: scene generation and error analysis
+
+def read_last_frame(folder):
+    import h5py
+    frames = sorted(f for f in os.listdir(folder) if re.fullmatch(r"frame_\d+\.h5", f))
+    if not frames:
+        raise RuntimeError(f"no frame in {folder}")
+    first, last = frames[0], frames[-1]
+    out = {}
+    for tag, name in (("first", first), ("last", last)):
+        with h5py.File(os.path.join(folder, name), "r") as h:
+            g = h["particles"]
+            out[tag] = {k: g[k][...] for k in g.keys()}
+            out[tag]["time"] = float(h.attrs["time"])
+    return out
+
+
+class HeatMode:
+    """A decaying cosine mode in an insulated body [0, L]^D: theta = T0 + A prod cos(pi x_a / L)
+    exp(-D pi^2 kappa t / (rho c L^2)). Heat only; particles are written to a CSV (a lattice of
+    ppc^D per cell with the mode's temperature). Error: relative L2 over particles of theta - T0
+    against the analytic mode at the last frame's time.
+    analysis: {T0, amplitude, decay} (decay: the fraction D pi^2 kappa t / (rho c L^2) at the end)."""
+
+    @staticmethod
+    def scene(study, settings, folder):
+        scene = copy.deepcopy(study["base"])
+        for k, v in settings.items():
+            if k not in RUNNER_KEYS:
+                set_path(scene, k, v)
+        a = study.get("analysis", {})
+        D = scene["dimension"]
+        dx = float(scene["domain"]["dx"])
+        mat = scene["materials"][0]
+        rho, c, kappa = float(mat["density"]), float(mat["specific_heat"]), float(mat["conductivity"])
+        L = float(a.get("length", 1.0))
+        t_end = float(a.get("decay", 0.5)) * rho * c * L * L / (D * math.pi ** 2 * kappa)
+        steps = int(settings.get("steps", 32))
+        scene["time"] = dict(scene.get("time", {}), end=t_end, frames=1, dt_max=t_end / steps,
+                             dt_min=min(1e-12, t_end / steps))
+        scene.setdefault("heat", {})["dt"] = t_end / steps
+        n = int(settings.get("ppc", 2))
+        cells = int(round(L / dx))
+        s = dx / n
+        axis = (np.arange(cells * n) + 0.5) * s
+        grids = np.meshgrid(*([axis] * D), indexing="ij")
+        x = np.stack([g.ravel() for g in grids], axis=1)
+        T0, A = float(a.get("T0", 300.0)), float(a.get("amplitude", 100.0))
+        theta = T0 + A * np.prod(np.cos(math.pi * x / L), axis=1)
+        volume = s ** D
+        cols = ["x", "y", "z"][:D] + ["temperature", "mass", "volume"]
+        data = np.column_stack([x, theta, np.full(len(x), rho * volume), np.full(len(x), volume)])
+        np.savetxt(os.path.join(folder, "particles.csv"), data, delimiter=",", header=",".join(cols),
+                   comments="", fmt="%.17g")
+        scene["bodies"] = [{"shape": "file", "path": "particles.csv", "material": mat["name"], "temperature": T0}]
+        return scene, {"t_end": t_end, "particles": len(x)}
+
+    @staticmethod
+    def analyse(study, settings, folder, scene):
+        a = study.get("analysis", {})
+        D = scene["dimension"]
+        mat = scene["materials"][0]
+        rho, c, kappa = float(mat["density"]), float(mat["specific_heat"]), float(mat["conductivity"])
+        L = float(a.get("length", 1.0))
+        T0, A = float(a.get("T0", 300.0)), float(a.get("amplitude", 100.0))
+        f = read_last_frame(folder)["last"]
+        x, theta, t = f["position"], f["temperature"], f["time"]
+        exact = A * np.prod(np.cos(math.pi * x / L), axis=1) * math.exp(-D * math.pi ** 2 * kappa * t / (rho * c * L * L))
+        err = float(np.sqrt(np.sum((theta - T0 - exact) ** 2) / np.sum(exact ** 2)))
+        return {"error": err, "time": t, "energy_drift": float(abs(np.sum(theta - T0)) / (A * len(theta)))}
+
+
+class SandCollapse:
+    """A 2D granular column (L0 x H0) against the left wall collapses along the floor. Measured at
+    the last frame: run-out (L_inf - L0)/L0 and final height H_inf/L0, with the front and top taken
+    at the 99.5th percentile of the particles' x and y (so single splashed grains do not count)
+    plus half a particle spacing. Compared with Lube et al. 2005 (quasi-2D): (L_inf - L0)/L0 = 1.2 a
+    for a < 1.8, 1.9 a^(2/3) beyond, a = H0/L0. The error used for the Pareto front is the
+    relative deviation of the run-out from the study's reference case (the finest settings), since
+    the experiment's own scatter (~10-20 %) and the friction angle dominate the deviation from Lube.
+    analysis: {L0, H0, wall_cells (body offset from the walls, in cells), reference: {settings}}."""
+
+    @staticmethod
+    def scene(study, settings, folder):
+        scene = copy.deepcopy(study["base"])
+        for k, v in settings.items():
+            if k not in RUNNER_KEYS:
+                set_path(scene, k, v)
+        a = study["analysis"]
+        dx = float(scene["domain"]["dx"])
+        off = float(a.get("wall_cells", 2)) * dx
+        L0, H0 = float(a["L0"]), float(a["H0"])
+        n = int(settings.get("ppc", 2))
+        body = dict(scene["bodies"][0])
+        body.update({"shape": "box", "lower": [off, off], "upper": [off + L0, off + H0],
+                     "particles_per_cell": n ** 2})
+        scene["bodies"] = [body]
+        return scene, {"offset": off}
+
+    @staticmethod
+    def analyse(study, settings, folder, scene):
+        a = study["analysis"]
+        dx = float(scene["domain"]["dx"])
+        off = float(a.get("wall_cells", 2)) * dx
+        L0, H0 = float(a["L0"]), float(a["H0"])
+        n = int(settings.get("ppc", 2))
+        half = 0.5 * dx / n
+        frames = read_last_frame(folder)
+        x1 = frames["last"]["position"]
+        front = float(np.percentile(x1[:, 0], 99.5)) + half
+        top = float(np.percentile(x1[:, 1], 99.5)) + half
+        Lend, Hend = front - off, top - off
+        ratio = H0 / L0
+        lube = 1.2 * ratio if ratio < 1.8 else 1.9 * ratio ** (2.0 / 3.0)
+        m0, m1 = float(np.sum(frames["first"]["mass"])), float(np.sum(frames["last"]["mass"]))
+        v1 = frames["last"]["velocity"]
+        return {"runout": (Lend - L0) / L0, "height": Hend / L0, "lube_runout": lube,
+                "lube_deviation": ((Lend - L0) / L0 - lube) / lube, "mass_balance": (m1 - m0) / m0,
+                "max_speed_end": float(np.max(np.linalg.norm(v1, axis=1))), "time": frames["last"]["time"]}
+
+
+KINDS = {"heat_mode": HeatMode, "sand_collapse": SandCollapse}
+
+
+# ----------------------------------------------------------------------------------------------
+# Running
+
+SUMMARY = re.compile(r"steps (\d+), particle-steps (\d+), particle-steps/s ([0-9.eE+-]+) \((\d+) rank")
+
+
+def caldera_path(arg):
+    candidates = [arg] if arg else []
+    candidates += [os.environ.get("CALDERA", ""), os.path.join(ROOT, "build/apps/caldera")]
+    for c in candidates:
+        if c and os.path.isfile(c) and os.access(c, os.X_OK):
+            return os.path.abspath(c)
+    sys.exit("caldera not found: build it (scripts/build.sh) or pass --caldera PATH / set CALDERA")
+
+
+def progress(done, total, text, started):
+    width = 30
+    filled = int(width * done / max(total, 1))
+    elapsed = time.time() - started
+    eta = f"{elapsed / done * (total - done):5.0f} s" if done else "    ? s"
+    sys.stderr.write(f"\r[{'#' * filled}{'.' * (width - filled)}] {done}/{total} eta {eta}  {text[:60]:<60}")
+    sys.stderr.flush()
+    if done == total:
+        sys.stderr.write("\n")
+
+
+def run_case(study, case, out, caldera, ranks, force):
+    kind = KINDS[study["kind"]]
+    folder = os.path.join(out, "cases", case["id"])
+    result_path = os.path.join(folder, "result.json")
+    if os.path.exists(result_path) and not force:
+        with open(result_path) as f:
+            old = json.load(f)
+        if old.get("settings") == json.loads(json.dumps(case["settings"], default=str)) and old.get("ranks") == ranks:
+            old["sweeps"] = case["sweeps"]
+            if "particles" not in old and os.path.exists(os.path.join(folder, "log.txt")):
+                with open(os.path.join(folder, "log.txt")) as f:
+                    m = re.search(r"caldera: \dD, (\d+) particles", f.read())
+                if m:
+                    old["particles"] = int(m.group(1))
+            return old, True
+    if os.path.isdir(folder):
+        shutil.rmtree(folder)
+    os.makedirs(folder)
+    scene, extra = kind.scene(study, case["settings"], folder)
+    scene["output"] = {"directory": folder, "write": True}
+    scene_path = os.path.join(folder, "scene.yaml")
+    with open(scene_path, "w") as f:
+        f.write(f"# generated by scripts/study.py for study '{study['name']}', case {case['id']}\n")
+        yaml.safe_dump(scene, f, sort_keys=False, default_flow_style=None)
+    cmd = [] if ranks == 1 else ["mpiexec", "-n", str(ranks)]
+    cmd += [caldera, "run", scene_path] + str(case["settings"].get("petsc", "")).split()
+    env = dict(os.environ, **MPI_ENV)
+    t0 = time.perf_counter()
+    proc = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env, cwd=ROOT)
+    wall = time.perf_counter() - t0
+    with open(os.path.join(folder, "log.txt"), "w") as f:
+        f.write(" ".join(cmd) + "\n" + proc.stdout + proc.stderr)
+    result = {"id": case["id"], "settings": case["settings"], "sweeps": case["sweeps"], "ranks": ranks,
+              "wall_seconds": wall, "exit_code": proc.returncode, "command": " ".join(cmd)}
+    result.update(extra)
+    m = re.search(r"caldera: \dD, (\d+) particles", proc.stdout)
+    if m:
+        result["particles"] = int(m.group(1))
+    m = SUMMARY.search(proc.stdout)
+    if m:
+        result.update(steps=int(m.group(1)), particle_steps=int(m.group(2)), particle_steps_per_s=float(m.group(3)))
+    if proc.returncode == 0:
+        try:
+            result.update(kind.analyse(study, case["settings"], folder, scene))
+        except Exception as e:  # a broken frame is a failed case, not a crashed study
+            result.update(exit_code=-1, failure=f"analysis: {e}")
+    else:
+        result["failure"] = (proc.stderr.strip().splitlines() or ["?"])[-1]
+    for frame in os.listdir(folder):  # keep the last frame only (the study folder stays small)
+        if re.fullmatch(r"frame_\d+\.h5", frame) and frame != max(
+                f for f in os.listdir(folder) if re.fullmatch(r"frame_\d+\.h5", f)) and frame != "frame_00000.h5":
+            os.remove(os.path.join(folder, frame))
+    with open(result_path, "w") as f:
+        json.dump(result, f, indent=1, default=str)
+    return result, False
+
+
+def run_study(path, out, caldera, ranks, force):
+    study = load_study(path)
+    out = out or os.path.join(ROOT, "output", "studies", study["name"])
+    os.makedirs(out, exist_ok=True)
+    shutil.copy(path, os.path.join(out, "study.yaml"))
+    cases = expand_cases(study)
+    results, started = [], time.time()
+    print(f"study {study['name']}: {len(cases)} cases, {ranks} rank(s), folder {out}")
+    for i, case in enumerate(cases):
+        progress(i, len(cases), case["id"], started)
+        r, reused = run_case(study, case, out, caldera, ranks, force)
+        results.append(r)
+        if r.get("exit_code") != 0:
+            sys.stderr.write(f"\ncase {case['id']} failed: {r.get('failure')}\n")
+    progress(len(cases), len(cases), "done", started)
+    write_results(study, results, out)
+    return out
+
+
+# ----------------------------------------------------------------------------------------------
+# Results, plots, report
+
+def write_results(study, results, out):
+    keys = sorted({k for r in results for k in r["settings"]})
+    metrics = ["error", "wall_seconds", "particles", "steps", "particle_steps_per_s"]
+    extra = sorted({k for r in results for k in r if k not in metrics + ["settings", "sweeps", "id", "command"]})
+    with open(os.path.join(out, "results.csv"), "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["id", "sweeps"] + keys + metrics + extra)
+        for r in results:
+            w.writerow([r["id"], "+".join(r["sweeps"])] + [r["settings"].get(k, "") for k in keys] +
+                       [r.get(k, "") for k in metrics + extra])
+    with open(os.path.join(out, "results.json"), "w") as f:
+        json.dump(results, f, indent=1, default=str)
+
+
+def load_results(out):
+    with open(os.path.join(out, "results.json")) as f:
+        results = json.load(f)
+    study = load_study(os.path.join(out, "study.yaml"))
+    if study["kind"] == "sand_collapse":
+        add_reference_error(study, results)
+    return study, results
+
+
+def add_reference_error(study, results):
+    ref_settings = study["analysis"].get("reference")
+    ref = None
+    for r in results:
+        if r.get("exit_code") == 0 and ref_settings and all(
+                str(r["settings"].get(k)) == str(v) for k, v in ref_settings.items()):
+            ref = r
+    if ref is None:  # fall back to the most expensive successful case
+        ok = [r for r in results if r.get("exit_code") == 0]
+        ref = max(ok, key=lambda r: r["wall_seconds"]) if ok else None
+    for r in results:
+        r["is_reference"] = r is ref
+        if ref is not None and r.get("exit_code") == 0 and r is not ref:
+            r["error"] = abs(r["runout"] - ref["runout"]) / abs(ref["runout"])
+    return ref
+
+
+def step_seconds(r):
+    """Seconds spent stepping (caldera's stage timers without output), from its summary line."""
+    if r.get("particle_steps") and r.get("particle_steps_per_s"):
+        return r["particle_steps"] / r["particle_steps_per_s"]
+    return float("nan")
+
+
+def pareto(results):
+    ok = sorted([r for r in results if r.get("exit_code") == 0 and r.get("error") is not None
+                 and math.isfinite(r["error"])], key=lambda r: (r["wall_seconds"], r["error"]))
+    front, best = [], math.inf
+    for r in ok:
+        if r["error"] < best:
+            front.append(r)
+            best = r["error"]
+    return front
+
+
+def varying_keys(results):
+    keys = sorted({k for r in results for k in r["settings"]})
+    return [k for k in keys if len({fmt_value(r["settings"].get(k)) for r in results}) > 1]
+
+
+def plot_study(study, results, figures, out=None):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    os.makedirs(figures, exist_ok=True)
+    ok = [r for r in results if r.get("exit_code") == 0 and r.get("error") not in (None, 0)]
+    sweeps = []
+    for r in ok:
+        for s in r["sweeps"]:
+            if s not in sweeps:
+                sweeps.append(s)
+    fig, axes = plt.subplots(1, 2, figsize=(12, 5), sharey=True)
+    markers = "osD^v<>ph*"
+    front = [r for r in pareto(results) if r.get("error")]
+    for ax, xkey, xlabel in ((axes[0], lambda r: r["wall_seconds"], "process wall time per case, s"),
+                             (axes[1], step_seconds, "stepping time per case, s (caldera stage timers)")):
+        for i, s in enumerate(sweeps):
+            rs = [r for r in ok if r["sweeps"][0] == s]
+            if rs:
+                ax.loglog([xkey(r) for r in rs], [r["error"] for r in rs], markers[i % len(markers)], label=s, alpha=0.8)
+        if front and ax is axes[0]:
+            ax.loglog([r["wall_seconds"] for r in front], [r["error"] for r in front], "k-", lw=1, label="Pareto front")
+        ax.set_xlabel(xlabel)
+        ax.grid(True, which="both", alpha=0.3)
+    axes[0].set_ylabel("relative L2 error vs analytic" if study["kind"] == "heat_mode" else
+                       "run-out deviation from the reference case")
+    axes[0].legend(fontsize=8)
+    fig.suptitle(f"{study['name']}: error against cost (loaded 2-core machine)")
+    fig.tight_layout()
+    paths = [os.path.join(figures, f"{study['name']}-error-vs-time.png")]
+    fig.savefig(paths[0], dpi=110)
+    plt.close(fig)
+    if study["kind"] == "sand_collapse":
+        fig, ax = plt.subplots(figsize=(7, 5))
+        okr = [r for r in results if r.get("exit_code") == 0]
+        for i, s in enumerate(sweeps):
+            rs = [r for r in okr if r["sweeps"][0] == s]
+            ax.semilogx([r["wall_seconds"] for r in rs], [r["runout"] for r in rs], markers[i % len(markers)], label=s)
+        if okr:
+            lube = okr[0]["lube_runout"]
+            ax.axhspan(0.85 * lube, 1.15 * lube, color="0.85", label="Lube et al. 2005 ±15 %")
+            ax.axhline(lube, color="k", lw=1)
+        ax.set_xlabel("wall time per case, s")
+        ax.set_ylabel("run-out (L∞ − L0)/L0")
+        ax.set_title(f"{study['name']}: run-out against wall time")
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize=8)
+        fig.tight_layout()
+        paths.append(os.path.join(figures, f"{study['name']}-runout-vs-time.png"))
+        fig.savefig(paths[-1], dpi=110)
+        plt.close(fig)
+        if out and sweeps:  # final deposits of the first sweep (resolution)
+            rs = [r for r in okr if r["sweeps"][0] == sweeps[0]]
+            fig, axes = plt.subplots(len(rs), 1, figsize=(8, 1.4 * len(rs) + 0.6), sharex=True, squeeze=False)
+            dflt = study.get("defaults", {}) or {}
+            for ax, r in zip(axes[:, 0], rs):
+                try:
+                    f = read_last_frame(os.path.join(out, "cases", r["id"]))
+                except Exception:
+                    continue
+                x0, x1 = f["first"]["position"], f["last"]["position"]
+                ax.scatter(x0[:, 0], x0[:, 1], s=0.3, c="0.8", rasterized=True)
+                ax.scatter(x1[:, 0], x1[:, 1], s=0.3, c="C1", rasterized=True)
+                ax.set_aspect("equal")
+                ax.set_ylim(0, 0.25)
+                ax.text(0.99, 0.85, label(r["settings"], varying_keys(results), dflt) +
+                        f": run-out {r['runout']:.2f}", transform=ax.transAxes, ha="right", fontsize=8)
+            axes[-1, 0].set_xlabel("x, m (grey: initial column, orange: final deposit)")
+            fig.tight_layout()
+            paths.append(os.path.join(figures, f"{study['name']}-deposits.png"))
+            fig.savefig(paths[-1], dpi=110)
+            plt.close(fig)
+    return paths
+
+
+def md_table(rows, header):
+    out = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    out += ["| " + " | ".join(str(c) for c in row) + " |" for row in rows]
+    return "\n".join(out)
+
+
+def study_section(study, results, figures, doc_dir, out=None):
+    varying = varying_keys(results)
+    dflt = study.get("defaults", {}) or {}
+
+    def lab(st):
+        return label(st, varying, dflt)
+    lines = [f"## Study `{study['name']}`", "", study.get("description", "").strip(), ""]
+    lines.append(f"Definition: `{os.path.relpath(study['path'], ROOT) if os.path.isabs(study['path']) else study['path']}`"
+                 f" (copied into the study folder). {len(results)} cases, "
+                 f"{sum(r['wall_seconds'] for r in results):.0f} s of wall time in all, "
+                 f"{results[0]['ranks'] if results else 1} rank(s).")
+    lines.append("")
+    if dflt:
+        lines += ["Settings are shown as changes from the defaults: " +
+                  ", ".join(f"`{k}` = {fmt_value(v)}" for k, v in dflt.items()) + ".", ""]
+    for p in plot_study(study, results, figures, out):
+        lines += [f"![{os.path.basename(p)}]({os.path.relpath(p, doc_dir)})", ""]
+    failed = [r for r in results if r.get("exit_code") != 0]
+    front = pareto(results)
+    heat = study["kind"] == "heat_mode"
+    lines += ["### For a target error, the cheapest settings", ""]
+    targets = [3e-1, 1e-1, 3e-2, 1e-2, 3e-3, 1e-3, 3e-4, 1e-4] if heat else [1e-1, 5e-2, 2e-2, 1e-2]
+    rows = []
+    for t in targets:
+        fit = [r for r in front if r["error"] <= t]
+        if fit:
+            r = fit[0]
+            rows.append([f"≤ {t:g}", lab(r["settings"]), f"{r['error']:.2e}", f"{r['wall_seconds']:.1f} s",
+                         r.get("particles", "")])
+        else:
+            rows.append([f"≤ {t:g}", "not reached by any case", "", "", ""])
+    lines += [md_table(rows, ["error", "cheapest settings", "measured error", "wall time", "particles"]), ""]
+    lines += ["### Pareto front (no case is both cheaper and more accurate)", ""]
+    lines += [md_table([[lab(r["settings"]), f"{r['error']:.3e}", f"{r['wall_seconds']:.1f}",
+                         r.get("steps", ""), f"{r.get('particle_steps_per_s', 0):.3g}"] for r in front],
+                       ["settings", "error", "wall s", "steps", "particle-steps/s"]), ""]
+    lines += ["### All cases", ""]
+    if heat:
+        header = ["sweep", "settings", "particles", "steps", "error", "wall s", "step s", "particle-steps/s"]
+        rows = [[r["sweeps"][0], lab(r["settings"]), r.get("particles", ""), r.get("steps", ""),
+                 f"{r['error']:.3e}" if r.get("error") is not None else "failed: " + str(r.get("failure", "")),
+                 f"{r['wall_seconds']:.1f}", f"{step_seconds(r):.2f}", f"{r.get('particle_steps_per_s', 0):.3g}"]
+                for r in results]
+    else:
+        header = ["sweep", "settings", "particles", "steps", "run-out", "Lube", "H∞/L0", "mass balance",
+                  "vs reference", "wall s", "step s"]
+        rows = []
+        for r in results:
+            if r.get("exit_code") != 0:
+                rows.append([r["sweeps"][0], lab(r["settings"]), "", "", "failed: " + str(r.get("failure")),
+                             "", "", "", "", f"{r['wall_seconds']:.1f}", ""])
+                continue
+            rows.append([r["sweeps"][0], lab(r["settings"]), r.get("particles", ""), r.get("steps", ""),
+                         f"{r['runout']:.3f}", f"{r['lube_runout']:.3f} ({100 * r['lube_deviation']:+.0f} %)",
+                         f"{r['height']:.3f}", f"{r['mass_balance']:.1e}",
+                         "reference" if r.get("is_reference") else f"{r['error']:.3f}", f"{r['wall_seconds']:.1f}",
+                         f"{step_seconds(r):.1f}"])
+    lines += [md_table(rows, header), ""]
+    if failed:
+        lines += [f"Failed cases: {len(failed)} (see their log.txt).", ""]
+    return lines, front
+
+
+def guidance(study, results, front):
+    """Plain sentences from the measurements."""
+    varying = varying_keys(results)
+    dflt = study.get("defaults", {}) or {}
+    out = []
+    if not front:
+        return ["No successful case."]
+    cheap, best = front[0], front[-1]
+    out.append(f"- Cheapest case: {label(cheap['settings'], varying, dflt)}: error {cheap['error']:.2e} in "
+               f"{cheap['wall_seconds']:.1f} s. Most accurate: {label(best['settings'], varying, dflt)}: error "
+               f"{best['error']:.2e} in {best['wall_seconds']:.1f} s.")
+    for t in ([1e-2, 1e-3] if study["kind"] == "heat_mode" else [5e-2, 2e-2]):
+        fit = [r for r in front if r["error"] <= t]
+        if fit:
+            out.append(f"- For an error of {t:g}: use {label(fit[0]['settings'], varying, dflt)} "
+                       f"({fit[0]['wall_seconds']:.1f} s here).")
+    return out
+
+
+def report(outs, doc, figures, command):
+    doc_dir = os.path.dirname(os.path.abspath(doc))
+    lines = ["# Accuracy against cost", "",
+             "Generated by `scripts/study.py`; do not edit by hand. Reproduce (from a clean checkout, after "
+             "`scripts/build.sh`):", "", "```", command, "```", "",
+             "Each case is one `caldera run` of a generated scene; wall time is that process's time, "
+             "measured on the shared 2-core build machine under load (other engineers compiling), so "
+             "times are comparable with each other, not absolute. Particle-steps/s is from caldera's "
+             "summary line.", ""]
+    sections, guide = [], ["## Guidance", ""]
+    for out in outs:
+        study, results = load_results(out)
+        sec, front = study_section(study, results, figures, doc_dir, out)
+        sections += sec
+        guide += [f"**{study['name']}**", ""] + guidance(study, results, front) + [""]
+        guide += [line for line in (study.get("guidance", "") or "").strip().splitlines()] + [""]
+    lines += guide + sections
+    with open(doc, "w") as f:
+        f.write("\n".join(lines).rstrip() + "\n")
+    print(f"wrote {doc} and figures in {figures}")
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = ap.add_subparsers(dest="command", required=True)
+    r = sub.add_parser("run", help="run a study (resumable)")
+    r.add_argument("study")
+    r.add_argument("--ranks", type=int, default=1)
+    r.add_argument("--out")
+    r.add_argument("--caldera")
+    r.add_argument("--force", action="store_true", help="rerun finished cases")
+    l = sub.add_parser("list", help="list a study's cases")
+    l.add_argument("study")
+    p = sub.add_parser("report", help="CSV, plots and markdown from finished study folders")
+    p.add_argument("folders", nargs="+")
+    p.add_argument("--doc", default=os.path.join(ROOT, "docs", "accuracy.md"))
+    p.add_argument("--figures", default=os.path.join(ROOT, "docs", "figures"))
+    a = sub.add_parser("report-all", help="run the default studies and write docs/accuracy.md")
+    a.add_argument("--ranks", type=int, default=1)
+    a.add_argument("--caldera")
+    a.add_argument("--force", action="store_true")
+    args = ap.parse_args()
+    if args.command == "list":
+        for c in expand_cases(load_study(args.study)):
+            print(c["id"], "+".join(c["sweeps"]), c["settings"])
+    elif args.command == "run":
+        out = run_study(args.study, args.out, caldera_path(args.caldera), args.ranks, args.force)
+        print(f"results: {out}/results.csv; report: scripts/study.py report {out}")
+    elif args.command == "report":
+        report(args.folders, args.doc, args.figures, "scripts/study.py report " + " ".join(
+            os.path.relpath(f, ROOT) for f in args.folders))
+    elif args.command == "report-all":
+        caldera = caldera_path(args.caldera)
+        outs = [run_study(os.path.join(ROOT, s), None, caldera, args.ranks, args.force) for s in DEFAULT_STUDIES]
+        report(outs, os.path.join(ROOT, "docs", "accuracy.md"), os.path.join(ROOT, "docs", "figures"),
+               "scripts/study.py report-all" + (f" --ranks {args.ranks}" if args.ranks != 1 else ""))
+
+
+if __name__ == "__main__":
+    main()
