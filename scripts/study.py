@@ -414,15 +414,36 @@ def step_seconds(r):
     return float("nan")
 
 
-def pareto(results):
+COST = {"wall": lambda r: r["wall_seconds"], "step": lambda r: step_seconds(r)}
+COST_NAME = {"wall": "process wall time", "step": "stepping time (caldera's stage timers, no start-up or output)"}
+
+
+def cost_of(study):
+    return COST[study.get("cost", "wall")]
+
+
+def pareto(results, cost=COST["wall"]):
     ok = sorted([r for r in results if r.get("exit_code") == 0 and r.get("error") is not None
-                 and math.isfinite(r["error"])], key=lambda r: (r["wall_seconds"], r["error"]))
+                 and math.isfinite(r["error"]) and math.isfinite(cost(r))], key=lambda r: (cost(r), r["error"]))
     front, best = [], math.inf
     for r in ok:
         if r["error"] < best:
             front.append(r)
             best = r["error"]
     return front
+
+
+def excluded(study, r):
+    """The reason a case is kept out of the Pareto front and guidance (study key guidance_exclude:
+    [{match: {key: value}, reason: text}]), or None."""
+    for e in study.get("guidance_exclude", []) or []:
+        if all(fmt_value(r["settings"].get(k)) == fmt_value(v) for k, v in e["match"].items()):
+            return e.get("reason", "excluded")
+    return None
+
+
+def trusted(study, results):
+    return [r for r in results if not excluded(study, r)]
 
 
 def varying_keys(results):
@@ -443,20 +464,20 @@ def plot_study(study, results, figures, out=None):
                 sweeps.append(s)
     fig, axes = plt.subplots(1, 2, figsize=(12, 5), sharey=True)
     markers = "osD^v<>ph*"
-    front = [r for r in pareto(results) if r.get("error")]
+    front = [r for r in pareto(trusted(study, results), cost_of(study)) if r.get("error")]
     for ax, xkey, xlabel in ((axes[0], lambda r: r["wall_seconds"], "process wall time per case, s"),
                              (axes[1], step_seconds, "stepping time per case, s (caldera stage timers)")):
         for i, s in enumerate(sweeps):
             rs = [r for r in ok if r["sweeps"][0] == s]
             if rs:
                 ax.loglog([xkey(r) for r in rs], [r["error"] for r in rs], markers[i % len(markers)], label=s, alpha=0.8)
-        if front and ax is axes[0]:
-            ax.loglog([r["wall_seconds"] for r in front], [r["error"] for r in front], "k-", lw=1, label="Pareto front")
+        if front and ((ax is axes[0]) == (study.get("cost", "wall") == "wall")):
+            ax.loglog([xkey(r) for r in front], [r["error"] for r in front], "k-", lw=1, label="Pareto front")
         ax.set_xlabel(xlabel)
         ax.grid(True, which="both", alpha=0.3)
     axes[0].set_ylabel("relative L2 error vs analytic" if study["kind"] == "heat_mode" else
                        "run-out deviation from the reference case")
-    axes[0].legend(fontsize=8)
+    (axes[0] if study.get("cost", "wall") == "wall" else axes[1]).legend(fontsize=8)
     fig.suptitle(f"{study['name']}: error against cost (loaded 2-core machine)")
     fig.tight_layout()
     paths = [os.path.join(figures, f"{study['name']}-error-vs-time.png")]
@@ -483,7 +504,7 @@ def plot_study(study, results, figures, out=None):
         plt.close(fig)
         if out and sweeps:  # final deposits of the first sweep (resolution)
             rs = [r for r in okr if r["sweeps"][0] == sweeps[0]]
-            fig, axes = plt.subplots(len(rs), 1, figsize=(8, 1.4 * len(rs) + 0.6), sharex=True, squeeze=False)
+            fig, axes = plt.subplots(len(rs), 1, figsize=(7, 1.2 * len(rs) + 0.6), sharex=True, squeeze=False)
             dflt = study.get("defaults", {}) or {}
             for ax, r in zip(axes[:, 0], rs):
                 try:
@@ -529,9 +550,11 @@ def study_section(study, results, figures, doc_dir, out=None):
     for p in plot_study(study, results, figures, out):
         lines += [f"![{os.path.basename(p)}]({os.path.relpath(p, doc_dir)})", ""]
     failed = [r for r in results if r.get("exit_code") != 0]
-    front = pareto(results)
+    cost = cost_of(study)
+    front = pareto(trusted(study, results), cost)
     heat = study["kind"] == "heat_mode"
-    lines += ["### For a target error, the cheapest settings", ""]
+    lines += ["### For a target error, the cheapest settings", "",
+              f"Cost here is the {COST_NAME[study.get('cost', 'wall')]}; the tables give both.", ""]
     targets = [3e-1, 1e-1, 3e-2, 1e-2, 3e-3, 1e-3, 3e-4, 1e-4] if heat else [1e-1, 5e-2, 2e-2, 1e-2]
     rows = []
     for t in targets:
@@ -539,19 +562,20 @@ def study_section(study, results, figures, doc_dir, out=None):
         if fit:
             r = fit[0]
             rows.append([f"≤ {t:g}", lab(r["settings"]), f"{r['error']:.2e}", f"{r['wall_seconds']:.1f} s",
-                         r.get("particles", "")])
+                         f"{step_seconds(r):.2f} s", r.get("particles", "")])
         else:
-            rows.append([f"≤ {t:g}", "not reached by any case", "", "", ""])
-    lines += [md_table(rows, ["error", "cheapest settings", "measured error", "wall time", "particles"]), ""]
+            rows.append([f"≤ {t:g}", "not reached by any case", "", "", "", ""])
+    lines += [md_table(rows, ["error", "cheapest settings", "measured error", "wall time", "step time", "particles"]), ""]
     lines += ["### Pareto front (no case is both cheaper and more accurate)", ""]
-    lines += [md_table([[lab(r["settings"]), f"{r['error']:.3e}", f"{r['wall_seconds']:.1f}",
+    lines += [md_table([[lab(r["settings"]), f"{r['error']:.3e}", f"{r['wall_seconds']:.1f}", f"{step_seconds(r):.2f}",
                          r.get("steps", ""), f"{r.get('particle_steps_per_s', 0):.3g}"] for r in front],
-                       ["settings", "error", "wall s", "steps", "particle-steps/s"]), ""]
+                       ["settings", "error", "wall s", "step s", "steps", "particle-steps/s"]), ""]
     lines += ["### All cases", ""]
     if heat:
         header = ["sweep", "settings", "particles", "steps", "error", "wall s", "step s", "particle-steps/s"]
         rows = [[r["sweeps"][0], lab(r["settings"]), r.get("particles", ""), r.get("steps", ""),
-                 f"{r['error']:.3e}" if r.get("error") is not None else "failed: " + str(r.get("failure", "")),
+                 (f"{r['error']:.3e}" + (f" (not used for guidance: {excluded(study, r)})" if excluded(study, r) else ""))
+                 if r.get("error") is not None else "failed: " + str(r.get("failure", "")),
                  f"{r['wall_seconds']:.1f}", f"{step_seconds(r):.2f}", f"{r.get('particle_steps_per_s', 0):.3g}"]
                 for r in results]
     else:
@@ -582,14 +606,16 @@ def guidance(study, results, front):
     if not front:
         return ["No successful case."]
     cheap, best = front[0], front[-1]
+    cost = cost_of(study)
+    unit = " of stepping" if study.get("cost", "wall") == "step" else ""
     out.append(f"- Cheapest case: {label(cheap['settings'], varying, dflt)}: error {cheap['error']:.2e} in "
-               f"{cheap['wall_seconds']:.1f} s. Most accurate: {label(best['settings'], varying, dflt)}: error "
-               f"{best['error']:.2e} in {best['wall_seconds']:.1f} s.")
+               f"{cost(cheap):.2f} s{unit}. Most accurate: {label(best['settings'], varying, dflt)}: error "
+               f"{best['error']:.2e} in {cost(best):.2f} s{unit}.")
     for t in ([1e-2, 1e-3] if study["kind"] == "heat_mode" else [5e-2, 2e-2]):
         fit = [r for r in front if r["error"] <= t]
         if fit:
             out.append(f"- For an error of {t:g}: use {label(fit[0]['settings'], varying, dflt)} "
-                       f"({fit[0]['wall_seconds']:.1f} s here).")
+                       f"({cost(fit[0]):.2f} s{unit}, {fit[0]['wall_seconds']:.1f} s process time here).")
     return out
 
 
@@ -606,6 +632,7 @@ def report(outs, doc, figures, command):
     for out in outs:
         study, results = load_results(out)
         sec, front = study_section(study, results, figures, doc_dir, out)
+        front = pareto(trusted(study, results), cost_of(study))
         sections += sec
         guide += [f"**{study['name']}**", ""] + guidance(study, results, front) + [""]
         guide += [line for line in (study.get("guidance", "") or "").strip().splitlines()] + [""]

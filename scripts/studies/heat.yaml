@@ -14,6 +14,7 @@ description: >
   quadratic kernel, 2x2 particles per cell, BDF2, 64 steps, FLIP, CG + Jacobi with rtol 1e-10.
   The time sweep uses the linear kernel, whose space error at dx = 1/64 is the smallest, so that
   the time error shows.
+cost: step   # Pareto and guidance on stepping time: start-up (~0.6 s) dominates the process time here
 analysis: {T0: 300.0, amplitude: 100.0, decay: 0.5, length: 1.0}
 base:
   dimension: 2
@@ -50,10 +51,13 @@ guidance: >
   this one time; do not rely on it (it is not L-stable: see the stability suite's
   HeatContrast1e6HugeTimeStep, where it overshoots by 120 K at 1e6 explicit limits). Prefer BDF2
   with 16-32 steps per decay time. (3) The linear kernel is the most accurate and cheapest for
-  pure conduction (1.45 vs 1.38 vs 1.84e-3 at dx = 1/64 for linear, quadratic, cubic at 2x2
+  pure conduction (0.95, 1.38 and 1.84e-3 at dx = 1/64 for linear, quadratic, cubic at 2x2
   particles per cell); its error falls ~4x per halving of dx. (4) More particles per cell do not
-  reduce the error (the grid sets it). (5) PIC transfer over-diffuses: 50-70x the FLIP error.
+  reduce the error (the grid sets it). (5) PIC transfer over-diffuses: about 50x the FLIP error.
   (6) The KSP tolerance must be 1e-6 or tighter: rtol 1e-2 gives an error of 0.65, 1e-4 gives
   0.04 (Jacobi) or 0.008 (GAMG); rtol 1e-6 and 1e-10 give the same error at nearly the same cost.
   Process time is dominated by start-up (~0.6 s) below ~50k particles here; the stepping-time
   panel shows the cost of the work itself.
+guidance_exclude:
+  - {match: {heat.integrator: crank_nicolson, steps: 4}, reason: "time and space errors cancel"}
+  - {match: {heat.integrator: crank_nicolson, steps: 8}, reason: "time and space errors cancel"}

@@ -45,6 +45,19 @@ sweeps:
   - name: energy model
     product: {materials.0.model: [unilateral_quartic, stvk_hencky, quartic]}
 guidance: >
-  The run-out is a model result as much as a numerical one: the friction angle and the floor's
-  friction set it, and Lube's law has a scatter of roughly 10-20 % between experiments. Use the
-  self-convergence column to choose a resolution, and the Lube column to judge the model.
+  Reading the sand results. (1) Resolution is what matters: the run-out grows from 2.61 (dx = 20 mm,
+  5 cells across the column) to 3.48 (10 mm), 4.29 (5 mm) and 4.51 (2.5 mm); the differences fall
+  by 3.7x per halving (order ~1.9), so the converged value of this model is about 4.6, and
+  dx = 5 mm (20 cells across L0) is within 5 % of the 2.5 mm run (7 % of the extrapolated value)
+  for 17 s, dx = 10 mm within ~25 % for 3 s.
+  Use at least 20 cells across the column's width for a run-out to 5 %. (2) Particles per cell
+  (2x2 against 3x3) change the run-out by under 6 % at 10 mm and 0.5 % at 5 mm, for 2.5x the cost:
+  keep 2x2. (3) At 10 mm the kernel (linear 3.99, quadratic 3.48, cubic 3.36), CFL number (0.25:
+  3.35, 0.9: 3.51) and energy model (stvk_hencky 3.45, quartic 3.48) change the run-out by less
+  than the resolution does; CFL 0.9 is stable here and 2.5x cheaper than 0.25 (the linear kernel
+  leaves a few grains bouncing, 0.5 m/s at the end). (4) Against Lube et al. 2005 (3.02 at a = 2)
+  the converged run-out is ~50 % long: with a friction angle of 30 deg, a slip back wall and floor
+  friction 0.5 the model flows too far; coarse grids (20 mm, -13 %) look better only because their
+  numerical stiffness stops the flow early. Calibrate the friction angle at the resolution you will
+  use. The final height H_inf/L0 converges faster (0.89-0.92 from 10 mm on). (5) Mass is conserved
+  exactly (particles carry it): the mass balance column is 0 in every case.
