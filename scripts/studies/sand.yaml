@@ -61,3 +61,5 @@ guidance: >
   numerical stiffness stops the flow early. Calibrate the friction angle at the resolution you will
   use. The final height H_inf/L0 converges faster (0.89-0.92 from 10 mm on). (5) Mass is conserved
   exactly (particles carry it): the mass balance column is 0 in every case.
+guidance_exclude:
+  - {match: {kernel: linear}, reason: "closer to the reference by a different error, not convergence; grains still bouncing at 0.5 m/s at the end"}
