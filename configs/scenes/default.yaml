@@ -2,9 +2,9 @@
 # (unilateral quartic Hencky + Drucker-Prager) while heat conducts out of it into the floor
 # (implicit conduction on the particles, solved with PETSc CG).
 dimension: 2
-domain: {lower: [0, 0], upper: [1, 0.5], dx: 0.005}
+domain: {lower: [0, 0], upper: [1, 0.5], dx: 0.01}
 kernel: quadratic
-time: {end: 0.6, frames: 30, cfl: 0.5, dt_max: 2.0e-4}
+time: {end: 0.5, frames: 25, cfl: 0.5, dt_max: 2.0e-4}
 effects: [mechanics, gravity, plasticity, heat]
 materials:
   - name: sand

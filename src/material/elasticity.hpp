@@ -77,8 +77,10 @@ struct ElasticResponse {
 template <int D>
 inline ElasticResponse<D> elasticResponse(const Elasticity& e, const Mat<D>& F, double rho0) {
   const Svd<D> s = svd(F);
-  return {s.U * principalKirchhoff<D>(e, s.sigma).asDiagonal() * s.U.transpose(),
-          waveSpeedFromSigma<D>(e, s.sigma, rho0)};
+  const Mat<D> tau = e.model == Model::NeoHookean  // exact zero at F = I, like kirchhoff()
+                         ? kirchhoff<D>(e, F)
+                         : Mat<D>(s.U * principalKirchhoff<D>(e, s.sigma).asDiagonal() * s.U.transpose());
+  return {tau, waveSpeedFromSigma<D>(e, s.sigma, rho0)};
 }
 
 }  // namespace caldera

@@ -54,6 +54,7 @@ Simulation<D>::Simulation(MPI_Comm comm, const Scene& scene)
     mechanics_ = MomentumFields<D>{P_.add("F", D * D, FieldKind::Real, "1"),
                                    P_.add("C", D * D, FieldKind::Real, "1/s"),
                                    P_.add("stress", D * D, FieldKind::Real, "Pa")};
+    waveSpeed_ = P_.add("wave_speed", 1, FieldKind::Real, "m/s");
     bool sand = false;
     for (const auto& m : materials_) sand |= m.yield.has_value();
     if (sand) {
@@ -265,6 +266,7 @@ void Simulation<D>::updateStressWith() {
   const double* material = P_.data(P_.material);
   const double* mass = P_.data(P_.mass);
   const double* V0 = P_.data(P_.volume0);
+  double* c = P_.data(waveSpeed_);
   double* theta = temperature_ >= 0 ? P_.data(temperature_) : nullptr;
   const double* liquid = liquidFraction_ >= 0 ? P_.data(liquidFraction_) : nullptr;
   const bool expansion = scene_.has(Effect::ThermalExpansion), heating = scene_.has(Effect::PlasticHeating);
@@ -305,7 +307,8 @@ void Simulation<D>::updateStressWith() {
           dissipated += q;
         }
       }
-      cmax = std::max(cmax, waveSpeed<D>(m.elasticity, Fe, m.spec->density));
+      c[p] = waveSpeedFromSigma<D>(m.elasticity, u.fhat, m.spec->density);
+      cmax = std::max(cmax, c[p]);
     }
   }
   {
@@ -316,8 +319,10 @@ void Simulation<D>::updateStressWith() {
       if (materials_[static_cast<int>(material[p])].yield) continue;
       state(p, m, stretch);
       const Mat<D> Fe = Thermal ? Mat<D>(F[p] / stretch) : F[p];
-      tau[p] = kirchhoff<D>(m.elasticity, Fe);
-      cmax = std::max(cmax, waveSpeed<D>(m.elasticity, Fe, m.spec->density));
+      const ElasticResponse<D> r = elasticResponse<D>(m.elasticity, Fe, m.spec->density);
+      tau[p] = r.tau;
+      c[p] = r.wave_speed;
+      cmax = std::max(cmax, c[p]);
     }
   }
   maxWaveSpeed_ = cmax;
@@ -432,15 +437,9 @@ void Simulation<D>::restore(const std::string& path) {
   if (scene_.partitioner == "metis") rebalance();
   activateGrid();
   if (heat_) heat_ = std::make_unique<HeatConduction<D>>(comm_, scene_, P_, temperature_);
-  if (mechanics_) {  // the stress is part of the state; only the wave speed is derived
-    const Mat<D>* F = P_.template as<Mat<D>>(mechanics_->F);
-    const double* material = P_.data(P_.material);
-    double cmax = 0;
-    for (std::size_t p = 0; p < P_.size(); ++p) {
-      const Material& m = materials_[static_cast<int>(material[p])];
-      cmax = std::max(cmax, waveSpeed<D>(m.elasticity, F[p], m.spec->density));
-    }
-    maxWaveSpeed_ = cmax;
+  if (mechanics_) {  // stress and wave speed are part of the state: nothing is recomputed
+    const double* c = P_.data(waveSpeed_);
+    maxWaveSpeed_ = P_.size() ? *std::max_element(c, c + P_.size()) : 0.0;
   }
 }
 

@@ -119,6 +119,7 @@ class Simulation {
   std::optional<MomentumFields<D>> mechanics_;
   std::vector<double> momentum_;  // grid [m, mv] per node
   FieldId plasticStrain_ = -1, returnCase_ = -1;
+  FieldId waveSpeed_ = -1;   // per particle, from the current state (sets dt)
   double maxWaveSpeed_ = 0;  // local, from the last stress update
   PlasticityReport plasticityReport_;
 
