@@ -47,7 +47,7 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 DEFAULT_STUDIES = ["scripts/studies/heat.yaml", "scripts/studies/sand.yaml"]
 MPI_ENV = {"OMPI_ALLOW_RUN_AS_ROOT": "1", "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM": "1",
            "OMPI_MCA_rmaps_base_oversubscribe": "1", "OMP_NUM_THREADS": "1"}
-RUNNER_KEYS = ("ppc", "steps", "petsc")
+RUNNER_KEYS = ("ppc", "steps", "petsc", "H0")  # read by the runner, not scene keys
 
 
 # ----------------------------------------------------------------------------------------------
@@ -229,7 +229,7 @@ class SandCollapse:
         a = study["analysis"]
         dx = float(scene["domain"]["dx"])
         off = float(a.get("wall_cells", 2)) * dx
-        L0, H0 = float(a["L0"]), float(a["H0"])
+        L0, H0 = float(a["L0"]), float(settings.get("H0", a["H0"]))
         n = int(settings.get("ppc", 2))
         body = dict(scene["bodies"][0])
         body.update({"shape": "box", "lower": [off, off], "upper": [off + L0, off + H0],
@@ -242,7 +242,7 @@ class SandCollapse:
         a = study["analysis"]
         dx = float(scene["domain"]["dx"])
         off = float(a.get("wall_cells", 2)) * dx
-        L0, H0 = float(a["L0"]), float(a["H0"])
+        L0, H0 = float(a["L0"]), float(settings.get("H0", a["H0"]))
         n = int(settings.get("ppc", 2))
         half = 0.5 * dx / n
         frames = read_last_frame(folder)

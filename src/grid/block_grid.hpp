@@ -39,18 +39,6 @@ class BlockGrid {
     return BlockLattice<D>::key(b);
   }
 
-  // Local node index of node coordinates `node`, given the local block of the particle's base node
-  // and the base node's coordinates (node = base + offset, offset < B per axis).
-  int localNode(int baseBlock, const IVec<D>& base, const IVec<D>& offset) const {
-    int shift = 0, inBlock = 0;
-    for (int a = 0; a < D; ++a) {
-      const int o = (base[a] & (lattice_.B - 1)) + offset[a];
-      shift |= (o >> lattice_.log2B) << a;
-      inBlock |= (o & (lattice_.B - 1)) << (a * lattice_.log2B);
-    }
-    return neighbours_[baseBlock * kNeighbours + shift] * nodesPerBlock_ + inBlock;
-  }
-
   // Local blocks at +0/+1 along each axis of a local block (index: bit a = shift along axis a).
   const int* neighbourTable(int localBlock) const { return neighbours_.data() + localBlock * kNeighbours; }
 
