@@ -41,6 +41,24 @@ inline double largestEigenvalue(const PrincipalTangent<D>& t) {
   if constexpr (D == 2) {
     const double mean = 0.5 * (t.diag(0) + t.diag(1)) + t.c, half = 0.5 * (t.diag(0) - t.diag(1));
     return mean + std::hypot(half, t.c);
+  } else if (t.c > 0) {
+    // The root of the secular equation f(k) = 1 + c sum 1/(a_i - k) = 0 in (max a, max a + D c]:
+    // f increases there, so a Newton iteration kept inside the bracket (bisection when it
+    // leaves) converges in a few steps, far cheaper than the cubic's trigonometric closed form.
+    double lo = t.diag.maxCoeff(), hi = lo + D * t.c, k = hi;
+    for (int it = 0; it < 100 && hi - lo > 1e-15 * hi; ++it) {
+      double f = 1, df = 0;
+      for (int i = 0; i < D; ++i) {
+        const double r = 1 / (t.diag(i) - k);
+        f += t.c * r;
+        df += t.c * r * r;
+      }
+      if (f == 0) return k;
+      (f > 0 ? hi : lo) = k;
+      const double next = k - f / df;
+      k = next > lo && next < hi ? next : 0.5 * (lo + hi);
+    }
+    return k;
   } else {
     Eigen::SelfAdjointEigenSolver<Mat<D>> eig;
     eig.computeDirect(t.matrix(), Eigen::EigenvaluesOnly);

@@ -4,6 +4,7 @@
 
 #include <metis.h>
 
+#include <cstdio>
 #include <numeric>
 #include <stdexcept>
 
@@ -55,11 +56,14 @@ Partition metisPartition(MPI_Comm comm, const std::vector<std::pair<BlockKey, do
     const int status = METIS_PartGraphKway(&n, &ncon, xadj.data(), adjncy.data(), vwgt.data(), nullptr,
                                            adjwgt.data(), &nparts, nullptr, nullptr, options, &objval,
                                            result.data());
-    if (status != METIS_OK) throw std::runtime_error("METIS_PartGraphKway failed with status " + std::to_string(status));
+    if (status != METIS_OK) {  // METIS can fail on awkward small graphs: fall back to the curve
+      std::fprintf(stderr, "caldera: METIS_PartGraphKway failed (status %d); using the space-filling curve\n", status);
+      for (std::size_t i = 0; i < blocks.size(); ++i) result[i] = -1;
+    }
     // Relabel: greedily match new parts to old owners by the particle weight they share.
     std::vector<double> overlap(static_cast<std::size_t>(ranks) * ranks, 0);
     for (std::size_t i = 0; i < blocks.size(); ++i)
-      overlap[result[i] * ranks + previous.owner(blocks[i].first)] += blocks[i].second + kGridCost;
+      if (result[i] >= 0) overlap[result[i] * ranks + previous.owner(blocks[i].first)] += blocks[i].second + kGridCost;
     std::vector<int> label(ranks, -1);
     std::vector<char> taken(ranks, 0);
     for (int k = 0; k < ranks; ++k) {
@@ -75,7 +79,9 @@ Partition metisPartition(MPI_Comm comm, const std::vector<std::pair<BlockKey, do
       label[bp] = bo;
       taken[bo] = 1;
     }
-    for (std::size_t i = 0; i < blocks.size(); ++i) part[i] = label[result[i]];
+    const Partition curve = Partition::spaceFillingCurve(blocks, ranks);
+    for (std::size_t i = 0; i < blocks.size(); ++i)
+      part[i] = result[i] >= 0 ? label[result[i]] : curve.owner(blocks[i].first);
   } else if (rank == 0) {
     for (std::size_t i = 0; i < blocks.size(); ++i) part[i] = previous.owner(blocks[i].first);
   }

@@ -16,11 +16,11 @@ src=$2
 mpirun=${MPIEXEC:-mpirun}
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-frames=20
+frames=200
 fail() { echo "FAIL: $*"; exit 1; }
 
 scene() {  # $1 = case directory
-  sed -e 's|^time:.*|time: {end: 0.08, frames: '$frames', cfl: 0.5, dt_max: 2.0e-4}|' \
+  sed -e 's|^time:.*|time: {end: 0.8, frames: '$frames', cfl: 0.5, dt_max: 2.0e-4}|' \
       -e 's|^output:.*|output: {directory: '"$1/out"', write: false, checkpoint_every_frames: 0}|' \
       "$src/configs/scenes/sand-pile-2d.yaml" > "$1/scene.yaml"
   mkdir -p "$1/out"
