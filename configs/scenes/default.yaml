@@ -20,4 +20,7 @@ bodies:
 boundaries:
   default: {type: separating, friction: 0.5}
   y_lower: {type: sticky, temperature: 300}
+# A PIC/FLIP blend: pure FLIP lets the quadratic kernel's small undershoots at the cold floor
+# accumulate on moving particles; pure PIC smears the hot core within a few hundred steps.
+heat: {transfer: blend, flip_blend: 0.9}
 output: {directory: output/default}

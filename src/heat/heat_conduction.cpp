@@ -355,8 +355,10 @@ struct HeatConduction<D>::Impl {
     }
     hval = std::move(V);
     // Reuse the matrix (and its communication pattern) when the pattern is unchanged.
-    const bool samePattern = A && I == cooI && J == cooJ;
-    if (!samePattern) {
+    // Collective: MatSetPreallocationCOO and MatSetValuesCOO must be called by every rank alike.
+    int changed = A && I == cooI && J == cooJ ? 0 : 1;
+    CALDERA_MPI(MPI_Allreduce(MPI_IN_PLACE, &changed, 1, MPI_INT, MPI_MAX, comm));
+    if (changed) {
       resetSolver();
       CALDERA_PETSC(MatCreate(comm, &A));
       CALDERA_PETSC(MatSetSizes(A, nLocal, nLocal, nGlobal, nGlobal));
@@ -492,8 +494,9 @@ struct HeatConduction<D>::Impl {
   HeatStepReport step(const BlockGrid<D>& g, double dt, long stepNo, bool moved) {
     HeatStepReport rep;
     double t0 = now();
-    const bool rebuild = moved || !haveGeometry || grid != &g || L != g.localNodes() || O != g.ownedNodes() ||
-                         np != P.size();
+    int local = moved || !haveGeometry || grid != &g || L != g.localNodes() || O != g.ownedNodes() || np != P.size();
+    CALDERA_MPI(MPI_Allreduce(MPI_IN_PLACE, &local, 1, MPI_INT, MPI_MAX, comm));  // every rank alike
+    const bool rebuild = local != 0;
     if (rebuild) geometry<K>(g);
     rep.reassembled = rebuild;
     if (rebuild) incrementValid = stateValid = false;

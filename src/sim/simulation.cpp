@@ -466,7 +466,9 @@ bool Simulation<D>::run(std::ostream& out) {
     const long firstStep = step_;
     const long heatIterationsBefore = heatIterations_;
     while (time_ < target - 1e-12 * frameTime) {
-      const double dt = std::min(stableTimeStep(), target - time_);
+      // Take the rest of the frame when it is within 0.1 % of a stable step (no sliver steps).
+      const double stable = stableTimeStep(), rest = target - time_;
+      const double dt = rest <= 1.001 * stable ? rest : stable;
       if (dt < scene_.dt_min && target - time_ > scene_.dt_min)
         throw NumericalError("step " + std::to_string(step_) + ", t = " + std::to_string(time_) + ": dt = " +
                              std::to_string(dt) + " fell below time.dt_min");
