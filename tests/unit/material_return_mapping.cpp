@@ -121,7 +121,9 @@ void generalSolverEqualsKlar() {
     EXPECT_LE((general.h - klar.h).norm(), 1e-12 * (1 + ht.norm())) << ht.transpose();
     if (general.kind == ReturnCase::Projected) {
       ++projected;
-      EXPECT_LE(general.iterations, 4);  // y is linear along the ray: one Newton step
+      // y is linear along the ray: one Newton step, plus a few for the stopping test (one more is
+      // seen without FMA, in the Debug build).
+      EXPECT_LE(general.iterations, 6);
     }
   }
   EXPECT_GT(projected, 1000);
