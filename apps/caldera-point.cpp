@@ -21,6 +21,7 @@
 #include "material/elasticity.hpp"
 #include "material/point_batch.hpp"
 #include "material/point_path.hpp"
+#include "material/random_rotation.hpp"
 #include "material/return_mapping.hpp"
 
 using namespace caldera;
@@ -123,17 +124,6 @@ int runPathMode(int argc, char** argv) {
   return kExitOk;
 }
 
-template <int D>
-Mat<D> rotation(std::mt19937_64& rng) {
-  std::normal_distribution<double> n;
-  Mat<D> A;
-  for (int i = 0; i < D * D; ++i) A.data()[i] = n(rng);
-  Eigen::HouseholderQR<Mat<D>> qr(A);
-  Mat<D> Q = qr.householderQ();
-  if (Q.determinant() < 0) Q.col(0) *= -1;
-  return Q;
-}
-
 // Random trial states through the return mapping: calls per second for every model and dimension,
 // for projectPrincipal (the principal-space kernel), projectDeformation (SVD + kernel + rebuild)
 // and whole batch lines (JSON in and out).
@@ -147,7 +137,7 @@ void benchmark(Model m, int n) {
   std::vector<Mat<D>> F(n);
   for (int k = 0; k < n; ++k) {
     for (int i = 0; i < D; ++i) h[k](i) = u(rng);
-    F[k] = rotation<D>(rng) * h[k].array().exp().matrix().asDiagonal() * rotation<D>(rng);
+    F[k] = randomRotation<D>(rng) * h[k].array().exp().matrix().asDiagonal() * randomRotation<D>(rng);
   }
   // thread CPU time: meaningful on a shared machine
   const auto now = [] {

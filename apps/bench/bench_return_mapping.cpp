@@ -7,22 +7,12 @@
 #include <vector>
 
 #include "material/elasticity.hpp"
+#include "material/random_rotation.hpp"
 #include "material/return_mapping.hpp"
 
 using namespace caldera;
 
 namespace {
-
-template <int D>
-Mat<D> rotation(std::mt19937_64& rng) {
-  std::normal_distribution<double> n;
-  Mat<D> A;
-  for (int i = 0; i < D * D; ++i) A.data()[i] = n(rng);
-  Eigen::HouseholderQR<Mat<D>> qr(A);
-  Mat<D> Q = qr.householderQ();
-  if (Q.determinant() < 0) Q.col(0) *= -1;
-  return Q;
-}
 
 // Thread CPU time, not wall time: the numbers stay meaningful on a shared, loaded machine.
 double cpuNs() {
@@ -47,7 +37,7 @@ void run(int n) {
   for (auto& f : F) {
     Vec<D> h;
     for (int i = 0; i < D; ++i) h(i) = u(rng);
-    f = rotation<D>(rng) * h.array().exp().matrix().asDiagonal() * rotation<D>(rng);
+    f = randomRotation<D>(rng) * h.array().exp().matrix().asDiagonal() * randomRotation<D>(rng);
   }
   volatile double sink = 0;
   const DruckerPrager dp = DruckerPrager::fromFrictionAngle(30);
