@@ -7,7 +7,7 @@
 // Exit codes: 0 ok (or stopped with a checkpoint), 1 failure, 2 bad input (nothing written),
 // 3 numerical trouble.
 #include "core/error.hpp"
-#include "io/scene.hpp"
+#include "scene/scene.hpp"
 #include "sim/simulation.hpp"
 #include "sim/stop_request.hpp"
 

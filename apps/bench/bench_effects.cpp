@@ -4,7 +4,7 @@
 // excluded) are printed. The second row is the mechanics-only scene with heat enabled but a uniform
 // conductivity (no contrast): the price of the heat solve alone.
 //   build/apps/bench_effects [-n 100] [-steps 200]
-#include "io/scene.hpp"
+#include "scene/scene.hpp"
 #include "sim/simulation.hpp"
 
 #include <petscsys.h>

@@ -1,7 +1,7 @@
 // Benchmark: a 3D elastic (or sand) block on an N^3 grid with 8 particles per cell, float64.
 // Prints particle-steps per second, the share of each stage and bytes per particle.
 //   mpirun -n 2 build/apps/bench_mechanics [-n 64] [-steps 20] [-model fixed_corotated|unilateral_quartic] [-fill 0.5]
-#include "io/scene.hpp"
+#include "scene/scene.hpp"
 #include "sim/simulation.hpp"
 
 #include <petscsys.h>

@@ -7,7 +7,7 @@
 // Options: -dx <m> (0.01: 64000 particles), -steps <n> (30), -dir <path> (checkpoint directory,
 // default the system temp dir), -block_size <B> (4).
 #include "io/checkpoint.hpp"
-#include "io/scene.hpp"
+#include "scene/scene.hpp"
 #include "parallel/metis_partition.hpp"
 #include "parallel/partition.hpp"
 #include "sim/simulation.hpp"

@@ -3,7 +3,7 @@
 // block's nodes are contiguous. The halo is a PetscSF from ghost nodes (leaves) to their owners'
 // nodes (roots): P2G results are summed onto owners, grid results copied back to ghosts.
 #pragma once
-#include "grid/block_lattice.hpp"
+#include "core/block_lattice.hpp"
 #include "parallel/partition.hpp"
 
 #include <petscsf.h>

@@ -4,7 +4,7 @@
 // temperature. Mat, Vec and KSP are created once and reused; the pattern is reused while it holds.
 #pragma once
 #include "grid/block_grid.hpp"
-#include "io/scene.hpp"
+#include "scene/scene.hpp"
 #include "particles/particles.hpp"
 
 #include <petscksp.h>

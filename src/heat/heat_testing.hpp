@@ -4,7 +4,7 @@
 #pragma once
 #include "grid/block_grid.hpp"
 #include "heat/heat_conduction.hpp"
-#include "io/scene.hpp"
+#include "scene/scene.hpp"
 #include "parallel/migration.hpp"
 #include "parallel/partition.hpp"
 #include "particles/particles.hpp"

@@ -3,7 +3,7 @@
 // block, and an explicit assignment (from METIS) may override it for the blocks active when the
 // partition was made. A particle is owned by the owner of the block holding its base node.
 #pragma once
-#include "grid/block_lattice.hpp"
+#include "core/block_lattice.hpp"
 
 #include <algorithm>
 #include <mpi.h>

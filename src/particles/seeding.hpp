@@ -3,7 +3,7 @@
 // on the rank count); rank r keeps the points whose global index falls in its share, and the
 // Simulation then migrates them to their owners. Particles files are read by every rank the same way.
 #pragma once
-#include "io/scene.hpp"
+#include "scene/scene.hpp"
 #include "particles/particles.hpp"
 
 #include <mpi.h>

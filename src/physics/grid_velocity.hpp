@@ -1,7 +1,7 @@
 // Grid update of the explicit step: v_i = (m v)_i / m_i + dt g, then the wall conditions.
 #pragma once
 #include "grid/block_grid.hpp"
-#include "io/scene.hpp"
+#include "scene/scene.hpp"
 
 namespace caldera {
 

@@ -2,8 +2,8 @@
 // temperature-dependent parameters (tables), thermal expansion F = F_E F_theta, phase change with
 // a latent-heat buffer, and plastic heating.
 #pragma once
-#include "io/scene.hpp"
-#include "sim/materials.hpp"
+#include "scene/scene.hpp"
+#include "material/materials.hpp"
 
 #include <algorithm>
 #include <cmath>

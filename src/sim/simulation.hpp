@@ -1,12 +1,12 @@
-// The Simulation sequences the time step from the scene's effects (DESIGN.md, "One time step").
+// The Simulation sequences the time step from the scene's effects (docs/architecture.md, "One time step").
 // It owns the particles, the partition and the grid; every kernel lives in its own concern's folder.
 // An effect the scene does not list has no fields, no loop work and no PETSc objects here.
 #pragma once
 #include "grid/block_grid.hpp"
 #include "heat/heat_conduction.hpp"
-#include "io/scene.hpp"
+#include "scene/scene.hpp"
 #include "particles/particles.hpp"
-#include "sim/materials.hpp"
+#include "material/materials.hpp"
 #include "sim/stages.hpp"
 #include "transfer/momentum_transfer.hpp"
 

@@ -14,7 +14,7 @@
 //     totals() is a plain sum, taken in another order), momentum to 1e-12 relative,
 //     positions to 1e-12 relative and velocities to 1e-12 of the speed scale, after sorting by id.
 #include "core/error.hpp"
-#include "io/scene.hpp"
+#include "scene/scene.hpp"
 #include "parallel/metis_partition.hpp"
 #include "parallel/partition.hpp"
 #include "sim/simulation.hpp"

@@ -21,7 +21,7 @@
 //   - DamagedOrForeignCheckpointIsRefused: a truncated checkpoint and one from another scene
 //     make restore() throw InputError on every rank, and the Simulation is left as it was.
 #include "core/error.hpp"
-#include "io/scene.hpp"
+#include "scene/scene.hpp"
 #include "sim/simulation.hpp"
 
 #include <gtest/gtest.h>

@@ -5,7 +5,7 @@
 // Checked three ways to round-off: sum m c (theta - theta0) == Simulation::plasticHeat() ==
 // chi sum V0 (psi_trial - psi_projected) recomputed here from F_trial = (I + dt C) F_old.
 #include "material/return_mapping.hpp"
-#include "sim/materials.hpp"
+#include "material/materials.hpp"
 #include "sim/simulation.hpp"
 
 #include <gtest/gtest.h>

@@ -3,7 +3,7 @@
 // buffer / (L m); the melted phase has its mu, lambda scaled by melted_mu_factor, and tables give
 // mu, lambda, friction_angle_deg as functions of temperature.
 #include "physics/thermomechanics.hpp"
-#include "sim/materials.hpp"
+#include "material/materials.hpp"
 #include "sim/simulation.hpp"
 
 #include <gtest/gtest.h>

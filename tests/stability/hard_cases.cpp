@@ -9,7 +9,7 @@
 //     -m g.x with the floor at y = 0, so E_0 is the energy the scene can release.
 // The scenes are YAML text (they go through the real parser), with output off.
 #include "core/error.hpp"
-#include "io/scene.hpp"
+#include "scene/scene.hpp"
 #include "sim/simulation.hpp"
 
 #include <gtest/gtest.h>

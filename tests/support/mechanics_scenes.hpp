@@ -2,7 +2,7 @@
 // through the real parser), typed views of the mechanics particle fields, and gathering
 // particles by id onto rank 0.
 #pragma once
-#include "io/scene.hpp"
+#include "scene/scene.hpp"
 #include "sim/simulation.hpp"
 
 #include <gtest/gtest.h>

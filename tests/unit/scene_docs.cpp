@@ -5,7 +5,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "io/scene.hpp"
+#include "scene/scene.hpp"
 
 using namespace caldera;
 

@@ -7,7 +7,7 @@
 #include <sstream>
 
 #include "core/error.hpp"
-#include "io/scene.hpp"
+#include "scene/scene.hpp"
 
 using namespace caldera;
 

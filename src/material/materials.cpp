@@ -1,4 +1,4 @@
-#include "sim/materials.hpp"
+#include "material/materials.hpp"
 
 namespace caldera {
 

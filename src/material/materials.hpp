@@ -1,6 +1,6 @@
 // The scene's materials resolved into the objects the kernels use.
 #pragma once
-#include "io/scene.hpp"
+#include "scene/scene.hpp"
 #include "material/drucker_prager.hpp"
 #include "material/model.hpp"
 

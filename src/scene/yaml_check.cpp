@@ -1,4 +1,4 @@
-#include "io/yaml_check.hpp"
+#include "scene/yaml_check.hpp"
 
 #include <algorithm>
 #include <cmath>

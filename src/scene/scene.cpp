@@ -1,6 +1,6 @@
 // Scene files: YAML in, a validated Scene with every default filled in out. Every check goes
 // through yamlcheck::Field so that each error carries file:line, the key path and what is allowed.
-#include "io/scene.hpp"
+#include "scene/scene.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -10,7 +10,7 @@
 #include <sstream>
 
 #include "core/error.hpp"
-#include "io/yaml_check.hpp"
+#include "scene/yaml_check.hpp"
 
 namespace caldera {
 
