@@ -191,17 +191,50 @@ void Simulation<D>::activateGrid() {
 
 template <int D>
 double Simulation<D>::stableTimeStep() const {
-  if (!mechanics_) return scene_.heat.dt > 0 ? scene_.heat.dt : scene_.dt_max;
+  // One pass: the fastest particle and wave speed for the CFL limit, and a probe that sums every
+  // value a step reads, so that a NaN or infinity anywhere (std::max would drop a NaN) shows up.
+  const Vec<D>* x = P_.template as<Vec<D>>(P_.x);
   const Vec<D>* v = P_.template as<Vec<D>>(P_.v);
-  double vmax = 0;
-  for (std::size_t p = 0; p < P_.size(); ++p) vmax = std::max(vmax, v[p].squaredNorm());
-  double speed = std::sqrt(vmax) + maxWaveSpeed_, global = 0;
-  if (!std::isfinite(speed)) speed = HUGE_VAL;  // NaN becomes infinity so the reduction sees it
-  CALDERA_MPI(MPI_Allreduce(&speed, &global, 1, MPI_DOUBLE, MPI_MAX, comm_));
-  if (!std::isfinite(global))
-    throw NumericalError("step " + std::to_string(step_) + ", t = " + std::to_string(time_) +
-                         ": a particle velocity or wave speed is not finite");
-  return std::min(scene_.dt_max, global > 0 ? scene_.cfl * scene_.dx / global : scene_.dt_max);
+  const double* c = waveSpeed_ >= 0 ? P_.data(waveSpeed_) : nullptr;
+  const double* theta = temperature_ >= 0 ? P_.data(temperature_) : nullptr;
+  double v2max = 0, cmax = 0, probe = 0;
+  for (std::size_t p = 0; p < P_.size(); ++p) {
+    const double v2 = v[p].squaredNorm();
+    v2max = std::max(v2max, v2);
+    probe += x[p].sum() + v2;
+    if (c) {
+      cmax = std::max(cmax, c[p]);
+      probe += c[p];
+    }
+    if (theta) probe += theta[p];
+  }
+  // Reduced together: the CFL speed and, negated so that MAX finds the smallest, 4 id + field of
+  // the first non-finite value (found by a second pass only when the probe says there is one).
+  enum Bad { Position, Velocity, WaveSpeed, Temperature };
+  static const char* kBadNames[] = {"position", "velocity", "wave_speed", "temperature"};
+  double local[2] = {std::sqrt(v2max) + cmax, -HUGE_VAL}, global[2];
+  if (!std::isfinite(probe)) {
+    const double* id = P_.data(P_.id);
+    for (std::size_t p = 0; p < P_.size(); ++p) {
+      const int bad = !std::isfinite(x[p].sum())                ? Position
+                      : !std::isfinite(v[p].squaredNorm())      ? Velocity
+                      : c && !std::isfinite(c[p])               ? WaveSpeed
+                      : theta && !std::isfinite(theta[p])       ? Temperature
+                                                                : -1;
+      if (bad >= 0) local[1] = std::max(local[1], -(4 * id[p] + bad));
+    }
+  }
+  CALDERA_MPI(MPI_Allreduce(local, global, 2, MPI_DOUBLE, MPI_MAX, comm_));
+  if (global[1] > -HUGE_VAL) {
+    const double key = -global[1];
+    const long id = static_cast<long>(std::floor(key / 4));
+    const int field = static_cast<int>(key - 4.0 * id);
+    throw NumericalError("step " + std::to_string(step_) + ", t = " + std::to_string(time_) + ": particle " +
+                         std::to_string(id) + " has a non-finite " + kBadNames[field] +
+                         (field == WaveSpeed ? " (its deformation gradient or stress went bad)" : ""));
+  }
+  if (!mechanics_) return scene_.heat.dt > 0 ? scene_.heat.dt : scene_.dt_max;
+  return std::min(scene_.dt_max, global[0] > 0 ? scene_.cfl * scene_.dx / global[0] : scene_.dt_max);
 }
 
 template <int D>
@@ -270,7 +303,7 @@ void Simulation<D>::updateStressWith() {
   double* theta = temperature_ >= 0 ? P_.data(temperature_) : nullptr;
   const double* liquid = liquidFraction_ >= 0 ? P_.data(liquidFraction_) : nullptr;
   const bool expansion = scene_.has(Effect::ThermalExpansion), heating = scene_.has(Effect::PlasticHeating);
-  double cmax = 0, dissipated = 0;
+  double dissipated = 0;
   PlasticityReport report;
   // The parameters of particle p (at its temperature when couplings are on) and its elastic F_E.
   auto state = [&](std::size_t p, Material& m, double& stretch) {
@@ -308,7 +341,6 @@ void Simulation<D>::updateStressWith() {
         }
       }
       c[p] = waveSpeedFromSigma<D>(m.elasticity, u.fhat, m.spec->density);
-      cmax = std::max(cmax, c[p]);
     }
   }
   {
@@ -322,10 +354,8 @@ void Simulation<D>::updateStressWith() {
       const ElasticResponse<D> r = elasticResponse<D>(m.elasticity, Fe, m.spec->density);
       tau[p] = r.tau;
       c[p] = r.wave_speed;
-      cmax = std::max(cmax, c[p]);
     }
   }
-  maxWaveSpeed_ = cmax;
   double sums[4] = {static_cast<double>(report.elastic), static_cast<double>(report.tip),
                     static_cast<double>(report.projected), dissipated};
   double global[4];
@@ -437,10 +467,6 @@ void Simulation<D>::restore(const std::string& path) {
   if (scene_.partitioner == "metis") rebalance();
   activateGrid();
   if (heat_) heat_ = std::make_unique<HeatConduction<D>>(comm_, scene_, P_, temperature_);
-  if (mechanics_) {  // stress and wave speed are part of the state: nothing is recomputed
-    const double* c = P_.data(waveSpeed_);
-    maxWaveSpeed_ = P_.size() ? *std::max_element(c, c + P_.size()) : 0.0;
-  }
 }
 
 template <int D>

@@ -52,6 +52,8 @@ class Simulation {
   ~Simulation();
 
   // The largest stable dt (CFL with the current wave speed), capped by dt_max. Collective.
+  // Throws NumericalError naming the step, the particle id and the field when any position,
+  // velocity, wave speed or temperature is not finite (on every rank, whichever holds it).
   double stableTimeStep() const;
   // One time step of size dt. Collective.
   void step(double dt);
@@ -120,7 +122,6 @@ class Simulation {
   std::vector<double> momentum_;  // grid [m, mv] per node
   FieldId plasticStrain_ = -1, returnCase_ = -1;
   FieldId waveSpeed_ = -1;   // per particle, from the current state (sets dt)
-  double maxWaveSpeed_ = 0;  // local, from the last stress update
   PlasticityReport plasticityReport_;
 
   // heat (present only with the heat effect)
