@@ -8,7 +8,15 @@
 
 #include <mpi.h>
 
+#include <cstdint>
+#include <vector>
+
 namespace caldera {
+
+// The number of particles each body of the scene seeds (no MPI, nothing allocated per particle).
+// Throws InputError naming the body for a body that holds no particles or a particle whose state
+// is not finite (mass and volume > 0).
+std::vector<std::uint64_t> countParticles(const Scene& scene);
 
 // Adds this rank's share of every body's particles: id, material, mass, volume0, position,
 // velocity, and the initial temperature when `temperature` is a valid field id.

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "core/error.hpp"
+#include "scene/particle_file.hpp"
 #include "scene/yaml_check.hpp"
 
 namespace caldera {
@@ -26,7 +27,7 @@ namespace {
 const Names kWallNames = {"x_lower", "x_upper", "y_lower", "y_upper", "z_lower", "z_upper"};
 const Names kSandModels = {"stvk_hencky", "quartic", "unilateral_quartic"};
 const Names kTableNames = {"mu", "lambda", "friction_angle_deg", "conductivity", "specific_heat"};
-const Names kBodyCommonKeys = {"shape", "material", "velocity", "temperature"};
+const Names kBodyCommonKeys = {"shape", "material", "velocity", "temperature", "particles_per_cell"};
 const char kAxes[] = "xyz";
 
 SceneSchema buildSchema() {
@@ -42,16 +43,14 @@ SceneSchema buildSchema() {
                            "melted_mu_factor", "tables"};
   s.keys["materials[].tables"] = kTableNames;
   s.keys["materials[].tables.*"] = {"temperature", "value"};
-  const Names lattice = {"particles_per_cell", "jitter"};
-  auto body = [&](Names specific, bool on_lattice) {
+  auto body = [&](Names specific) {
     Names k = kBodyCommonKeys;
-    if (on_lattice) k.insert(k.end(), lattice.begin(), lattice.end());
     k.insert(k.end(), specific.begin(), specific.end());
     return k;
   };
-  s.keys["bodies[] box"] = body({"lower", "upper"}, true);
-  s.keys["bodies[] sphere"] = body({"center", "radius"}, true);
-  s.keys["bodies[] file"] = body({"path"}, false);
+  s.keys["bodies[] box"] = body({"lower", "upper", "jitter"});
+  s.keys["bodies[] sphere"] = body({"center", "radius", "jitter"});
+  s.keys["bodies[] file"] = body({"path"});
   Names boundaries = {"default"};
   boundaries.insert(boundaries.end(), kWallNames.begin(), kWallNames.end());
   boundaries.push_back("cells");
@@ -384,10 +383,7 @@ class SceneReader {
       b.material = f["material"].choice(defined, "defined materials");
       b.material_index = indexIn(defined, b.material);
       b.velocity = f["velocity"].present() ? f["velocity"].vector(dim()) : Vector(dim(), 0.0);
-      if (s_.has(Effect::Heat))
-        b.temperature = f["temperature"].number(atLeast(0));
-      else
-        b.temperature = f["temperature"].number(0, atLeast(0));
+      bool fileTemperature = false;
       if (b.shape == "box") {
         const Box box = readBox(f);
         b.lower = box.lower;
@@ -400,16 +396,25 @@ class SceneReader {
         for (std::size_t a = 0; a < dim(); ++a) lo[a] -= b.radius, hi[a] += b.radius;
         requireInsideDomain(f, lo, hi);
       } else {
-        readParticleFile(f["path"], b);
+        fileTemperature = readParticleFile(f, b);
       }
-      if (b.shape != "file") readLattice(f, b);
+      if (s_.has(Effect::Heat) && !fileTemperature) {
+        if (b.shape == "file" && !f.has("temperature"))
+          f["temperature"].fail("missing; required: a number >= 0, or a temperature column in the particle file");
+        b.temperature = f["temperature"].number(atLeast(0));
+      } else
+        b.temperature = f["temperature"].number(0, atLeast(0));
+      readLattice(f, b);
       s_.bodies.push_back(b);
     }
   }
 
+  // Particles per cell: n^D on a lattice for box and sphere; any count for a file, where it only
+  // sets the default particle volume dx^D / particles_per_cell.
   void readLattice(const Field& f, BodySpec& b) const {
     const Field ppc = f["particles_per_cell"];
     b.particles_per_cell = ppc.integer(1 << s_.dimension, atLeast(1));
+    if (b.shape == "file") return;
     const long k = std::lround(std::pow(b.particles_per_cell, 1.0 / s_.dimension));
     if (std::lround(std::pow(k, s_.dimension)) != b.particles_per_cell)
       ppc.fail("must be n^" + std::to_string(s_.dimension) + " for a whole n (particles sit on an n^" +
@@ -418,8 +423,11 @@ class SceneReader {
     b.jitter = f["jitter"].flag(false);
   }
 
-  // Relative to the scene file's folder, so a scene and its particle files move together.
-  void readParticleFile(const Field& p, BodySpec& b) const {
+  // Relative to the scene file's folder, so a scene and its particle files move together. The whole
+  // file is validated here (caldera check sees its errors); a body key the file's columns override
+  // would go unused, so it is an error. Returns whether the file gives the temperatures.
+  bool readParticleFile(const Field& f, BodySpec& b) const {
+    const Field p = f["path"];
     std::filesystem::path path = p.text();
     if (path.is_relative()) path = std::filesystem::path(s_.file).parent_path() / path;
     b.path = path.lexically_normal().string();
@@ -427,6 +435,21 @@ class SceneReader {
     if (!std::filesystem::is_regular_file(path) || !in)
       p.fail("cannot read particle file '" + b.path +
              "' (a relative path is taken from the scene file's folder)");
+    const ParticleFile file = caldera::readParticleFile(b.path, s_.dimension, s_.lower, s_.upper);
+    const auto overridden = [&](const char* key, const char* columns) {
+      if (f.has(key))
+        f[key].fail(std::string("given, but the particle file has ") + columns +
+                    ", which set every particle's value; remove one");
+    };
+    if (file.has("temperature")) {
+      if (!s_.has(Effect::Heat))
+        p.fail("the particle file has a temperature column but the heat effect is off; add heat to effects "
+               "or remove the column");
+      overridden("temperature", "a temperature column");
+    }
+    if (file.has("vx")) overridden("velocity", "velocity columns");
+    if (file.has("volume")) overridden("particles_per_cell", "a volume column");
+    return file.has("temperature");
   }
 
   WallSpec readWall(const Field& w, WallSpec wall) const {
