@@ -284,8 +284,8 @@ class SceneReader {
     MaterialSpec m;
     m.line = f.line();
     m.name = f["name"].text();
-    const Field model = f["model"];
-    m.model = model.choice(choicesOf("materials[].model"));
+    const Field model = f["model"];  // a heat-only scene has no use for a mechanical model
+    if (s_.has(Effect::Mechanics) || model.present()) m.model = model.choice(choicesOf("materials[].model"));
     if (isSand(m.model) && !s_.has(Effect::Mechanics))
       model.fail("'" + m.model + "' is a sand model (" + yamlcheck::join(kSandModels) +
                  ") and needs the mechanics effect");
@@ -591,7 +591,8 @@ std::string describe(const Scene& s) {
   o << "materials (" << s.materials.size() << ")\n";
   for (std::size_t i = 0; i < s.materials.size(); ++i) {
     const MaterialSpec& m = s.materials[i];
-    o << "  [" << i << "] " << m.name << ": " << m.model << (isSand(m.model) ? " (sand)" : "")
+    o << "  [" << i << "] " << m.name << ": " << (m.model.empty() ? "no mechanical model" : m.model)
+      << (isSand(m.model) ? " (sand)" : "")
       << ", density " << fmt(m.density) << " kg/m^3\n";
     if (s.has(Effect::Mechanics))
       o << "      mu " << fmt(m.mu) << " Pa, lambda " << fmt(m.lambda) << " Pa\n";

@@ -33,7 +33,7 @@ struct Table {  // piecewise-linear function of temperature, clamped outside the
 
 struct MaterialSpec {
   std::string name;
-  std::string model;  // fixed_corotated | neo_hookean | stvk_hencky | quartic | unilateral_quartic
+  std::string model;  // fixed_corotated | neo_hookean | stvk_hencky | quartic | unilateral_quartic; "" without mechanics
   double density = 0;  // kg/m^3
   double mu = 0, lambda = 0;  // Lame parameters (or from youngs_modulus/poisson_ratio)
   // Drucker-Prager (sand models): friction angle in degrees, or alpha given directly.

@@ -86,7 +86,7 @@ dimension: 2
 domain: {lower: [0, 0], upper: [1, 1], dx: 0.05}
 time: {end: 1}
 effects: [heat]
-materials: [{name: rod, model: fixed_corotated, density: 1, specific_heat: 1, conductivity: 1}]
+materials: [{name: rod, density: 1, specific_heat: 1, conductivity: 1}]  # no model: heat only
 bodies: [{shape: box, lower: [0.1, 0.1], upper: [0.9, 0.3], material: rod, temperature: 300}]
 output: {write: false}
 )",

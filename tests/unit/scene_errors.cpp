@@ -87,6 +87,8 @@ std::vector<Case> cases() {
       {"unknown model", edit({{5, "materials: [{name: m, model: jelly, density: 1, mu: 1, lambda: 1}]"}}),
        "t.yaml:5: materials[0].model",
        {"allowed: fixed_corotated, neo_hookean, stvk_hencky, quartic, unilateral_quartic"}},
+      {"mechanics without a model", edit({{5, "materials: [{name: m, density: 1, mu: 1, lambda: 1}]"}}),
+       "t.yaml:5: materials[0].model: missing", {"one of fixed_corotated, neo_hookean"}},
       {"unknown effect", edit({{4, "effects: [mechanics, magnetism]"}}), "t.yaml:4: effects[1]",
        {"'magnetism' is not allowed",
         "allowed: mechanics, gravity, plasticity, heat, phase_change, thermal_expansion, plastic_heating"}},

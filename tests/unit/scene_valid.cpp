@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "core/error.hpp"
+#include "material/materials.hpp"
 #include "scene/scene.hpp"
 
 using namespace caldera;
@@ -222,6 +223,24 @@ bodies: [{shape: box, lower: [0, 0], upper: [1, 0.2], material: rod, temperature
   EXPECT_EQ(s.effects, std::set<Effect>{Effect::Heat});
   EXPECT_EQ(s.gravity, (Vector{0, 0}));
   EXPECT_EQ(s.materials[0].specific_heat, 2);
+}
+
+TEST(SceneValid, HeatOnlyMaterialNeedsNoModel) {
+  const Scene s = parseScene(R"(
+dimension: 2
+domain: {lower: [0, 0], upper: [1, 1], dx: 0.1}
+time: {end: 1}
+effects: [heat]
+materials: [{name: rod, density: 1, specific_heat: 2, conductivity: 3}]
+bodies: [{shape: box, lower: [0, 0], upper: [1, 0.2], material: rod, temperature: 0}]
+)",
+                             "h.yaml");
+  EXPECT_EQ(s.materials[0].model, "");
+  EXPECT_NE(describe(s).find("rod: no mechanical model"), std::string::npos) << describe(s);
+  const std::vector<Material> m = resolveMaterials(s);
+  ASSERT_EQ(m.size(), 1u);
+  EXPECT_FALSE(m[0].yield);
+  EXPECT_EQ(m[0].spec->conductivity, 3);
 }
 
 TEST(SceneValid, ParticleFilePathIsRelativeToTheSceneFile) {
