@@ -13,10 +13,10 @@
 
 #include <petscsys.h>
 
-#include <cmath>
 #include <cstring>
 #include <iomanip>
 #include <iostream>
+#include <optional>
 
 using namespace caldera;
 
@@ -27,39 +27,27 @@ const char* kUsage =
     "       caldera restart <scene.yaml> [-checkpoint <file>] [PETSc options]\n"
     "       caldera check <scene.yaml>\n";
 
-// Particle count and memory, estimated from the scene alone (no allocation).
+// Particle count and memory from the fields the Simulation registers (no seeding, no allocation).
 void printEstimate(const Scene& s) {
-  double particles = 0;
-  for (const auto& b : s.bodies) {
-    double cells = 1;
-    for (int a = 0; a < s.dimension; ++a) {
-      const double extent = b.shape == "sphere" ? 2 * b.radius : b.shape == "box" ? b.upper[a] - b.lower[a] : 0;
-      cells *= extent / s.dx;
-    }
-    if (b.shape == "sphere") cells *= s.dimension == 2 ? M_PI / 4 : M_PI / 6;
-    const int perAxis = std::max(1, static_cast<int>(std::lround(std::pow(b.particles_per_cell, 1.0 / s.dimension))));
-    particles += cells * std::pow(perAxis, s.dimension);
-  }
-  const int D = s.dimension;
-  int doubles = 1 + 1 + 1 + 1 + 2 * D;  // id, material, mass, volume0, position, velocity
-  if (s.has(Effect::Mechanics)) doubles += 3 * D * D;
-  if (s.has(Effect::Plasticity)) doubles += 2;
-  if (s.has(Effect::Heat)) doubles += 1;
-  std::cout << "particles (estimate): " << std::llround(particles) << "\n"
-            << "memory (estimate): " << doubles * 8 << " bytes per particle, "
-            << std::setprecision(3) << particles * doubles * 8 / 1048576.0 << " MiB of particle state\n";
+  const ParticleBudget b = particleBudget(s);
+  const double bytes = 8.0 * b.doubles_per_particle;
+  std::cout << "particles: " << b.particles << "\n"
+            << "memory (estimate): " << bytes << " bytes per particle, " << std::setprecision(3)
+            << b.particles * bytes / 1048576.0 << " MiB of particle state\n";
 }
 
 template <int D>
 int runScene(const Scene& scene, bool restart) {
-  Simulation<D> sim(PETSC_COMM_WORLD, scene);
+  std::optional<Simulation<D>> sim;  // a restart is built from its checkpoint: nothing is seeded
   if (restart) {
     char path[PETSC_MAX_PATH_LEN] = "";
     PetscBool given = PETSC_FALSE;
     CALDERA_PETSC(PetscOptionsGetString(nullptr, nullptr, "-checkpoint", path, sizeof path, &given));
-    sim.restore(given ? std::string(path) : sim.checkpointPath());
+    sim.emplace(PETSC_COMM_WORLD, scene, given ? std::string(path) : checkpointPath(scene));
+  } else {
+    sim.emplace(PETSC_COMM_WORLD, scene);
   }
-  sim.run(std::cout);
+  sim->run(std::cout);
   return kExitOk;
 }
 

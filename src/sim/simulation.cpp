@@ -36,8 +36,51 @@ int commSize(MPI_Comm comm) {
 
 }  // namespace
 
+// The fields a scene's particles carry: the state every scene has (Particles) and what the enabled
+// effects add, in a fixed order (checkpoints list them in this order).
 template <int D>
-Simulation<D>::Simulation(MPI_Comm comm, const Scene& scene)
+SceneFields<D> addSceneFields(const Scene& scene, const std::vector<Material>& materials, Particles<D>& P) {
+  SceneFields<D> f;
+  if (scene.has(Effect::Mechanics)) {
+    f.mechanics = MomentumFields<D>{P.add("F", D * D, FieldKind::Real, "1"), P.add("C", D * D, FieldKind::Real, "1/s"),
+                                    P.add("stress", D * D, FieldKind::Real, "Pa")};
+    f.waveSpeed = P.add("wave_speed", 1, FieldKind::Real, "m/s");
+    bool sand = false;
+    for (const auto& m : materials) sand |= m.yield.has_value();
+    if (sand) {
+      f.plasticStrain = P.add("plastic_strain", 1, FieldKind::Real, "1");
+      f.returnCase = P.add("return_case", 1, FieldKind::Integer, "1");
+    }
+  }
+  if (scene.has(Effect::Heat)) f.temperature = P.add("temperature", 1, FieldKind::Real, "K");
+  if (scene.has(Effect::PhaseChange)) {
+    f.latentHeat = P.add("latent_heat", 1, FieldKind::Real, "J");
+    f.liquidFraction = P.add("liquid_fraction", 1, FieldKind::Real, "1");
+  }
+  // The heat solver's own history field (BDF2); HeatConduction finds it here.
+  if (scene.has(Effect::Heat) && scene.heat.integrator == "bdf2")
+    P.add("temperature_previous", 1, FieldKind::Real, "K");
+  return f;
+}
+
+ParticleBudget particleBudget(const Scene& scene) {
+  ParticleBudget b;
+  for (std::uint64_t n : countParticles(scene)) b.particles += n;
+  const std::vector<Material> materials = resolveMaterials(scene);
+  if (scene.dimension == 2) {
+    Particles<2> P;
+    addSceneFields<2>(scene, materials, P);
+    b.doubles_per_particle = P.doublesPerParticle();
+  } else {
+    Particles<3> P;
+    addSceneFields<3>(scene, materials, P);
+    b.doubles_per_particle = P.doublesPerParticle();
+  }
+  return b;
+}
+
+template <int D>
+Simulation<D>::Simulation(MPI_Comm comm, const Scene& scene, Blank)
     : comm_(comm),
       size_(commSize(comm)),
       scene_(scene),
@@ -48,43 +91,44 @@ Simulation<D>::Simulation(MPI_Comm comm, const Scene& scene)
   CALDERA_MPI(MPI_Comm_rank(comm, &rank_));
   if (scene.dimension != D) throw InputError(scene.file + ": scene is " + std::to_string(scene.dimension) + "D");
   if (scene.has(Effect::Gravity)) gravity_ = toVec<D>(scene.gravity);
-
-  // Fields of the enabled effects only.
-  if (scene.has(Effect::Mechanics)) {
-    mechanics_ = MomentumFields<D>{P_.add("F", D * D, FieldKind::Real, "1"),
-                                   P_.add("C", D * D, FieldKind::Real, "1/s"),
-                                   P_.add("stress", D * D, FieldKind::Real, "Pa")};
-    waveSpeed_ = P_.add("wave_speed", 1, FieldKind::Real, "m/s");
-    bool sand = false;
-    for (const auto& m : materials_) sand |= m.yield.has_value();
-    if (sand) {
-      plasticStrain_ = P_.add("plastic_strain", 1, FieldKind::Real, "1");
-      returnCase_ = P_.add("return_case", 1, FieldKind::Integer, "1");
-    }
-  }
-  if (scene.has(Effect::Heat)) temperature_ = P_.add("temperature", 1, FieldKind::Real, "K");
-  if (scene.has(Effect::PhaseChange)) {
-    latentHeat_ = P_.add("latent_heat", 1, FieldKind::Real, "J");
-    liquidFraction_ = P_.add("liquid_fraction", 1, FieldKind::Real, "1");
-  }
+  const SceneFields<D> f = addSceneFields<D>(scene_, materials_, P_);  // fields of the enabled effects only
+  mechanics_ = f.mechanics;
+  waveSpeed_ = f.waveSpeed;
+  plasticStrain_ = f.plasticStrain;
+  returnCase_ = f.returnCase;
+  temperature_ = f.temperature;
+  latentHeat_ = f.latentHeat;
+  liquidFraction_ = f.liquidFraction;
   for (const auto& m : scene.materials) anyTables_ |= !m.tables.empty();
+}
 
-  seedBodies<D>(comm, scene, P_, temperature_);
+template <int D>
+Simulation<D>::Simulation(MPI_Comm comm, const Scene& scene) : Simulation(comm, scene, Blank{}) {
+  seedBodies<D>(comm_, scene_, P_, temperature_);
   if (mechanics_) {
     Mat<D>* F = P_.template as<Mat<D>>(mechanics_->F);
     for (std::size_t p = 0; p < P_.size(); ++p) F[p].setIdentity();
   }
+  setUp();
+  if (mechanics_) updateStress();
+  if (scene_.write_output) writer_ = std::make_unique<FrameWriter<D>>(comm_, scene_.output_directory);
+}
 
-  // Initial partition: the space-filling curve over the blocks holding particles, weighted by count.
+template <int D>
+Simulation<D>::Simulation(MPI_Comm comm, const Scene& scene, const std::string& checkpoint)
+    : Simulation(comm, scene, Blank{}) {
+  restore(checkpoint);
+  if (scene_.write_output) writer_ = std::make_unique<FrameWriter<D>>(comm_, scene_.output_directory);
+}
+
+template <int D>
+void Simulation<D>::setUp() {
+  // The partition: the space-filling curve over the blocks holding particles, weighted by count.
   partition_ = Partition::spaceFillingCurve(blockWeights(), size_);
   distribute();
-  if (scene.partitioner == "metis") rebalance();
-  sortParticles();
+  if (scene_.partitioner == "metis") rebalance();
   activateGrid();
-
-  if (temperature_ >= 0) heat_ = std::make_unique<HeatConduction<D>>(comm, scene_, P_, temperature_);
-  if (mechanics_) updateStress();
-  if (scene.write_output) writer_ = std::make_unique<FrameWriter<D>>(comm, scene.output_directory);
+  if (temperature_ >= 0) heat_ = std::make_unique<HeatConduction<D>>(comm_, scene_, P_, temperature_);
 }
 
 template <int D>
@@ -462,11 +506,7 @@ void Simulation<D>::restore(const std::string& path) {
   step_ = c.state.step;
   lastDt_ = c.state.dt;
   frame_ = c.state.frame;
-  partition_ = Partition::spaceFillingCurve(blockWeights(), size_);
-  distribute();
-  if (scene_.partitioner == "metis") rebalance();
-  activateGrid();
-  if (heat_) heat_ = std::make_unique<HeatConduction<D>>(comm_, scene_, P_, temperature_);
+  setUp();  // stress and wave speed are part of the state: nothing is recomputed
 }
 
 template <int D>

@@ -11,6 +11,7 @@
 #include "transfer/momentum_transfer.hpp"
 
 #include <iosfwd>
+#include <cstdint>
 #include <memory>
 #include <optional>
 
@@ -45,10 +46,33 @@ struct RebalanceReport {
   double seconds = 0;                                // partition + migration
 };
 
+// What a scene's particles cost: their exact count and the doubles each carries over the fields
+// the Simulation registers for the scene's effects, found without seeding or PETSc objects (caldera
+// check). Throws InputError as seeding would (a body without particles).
+struct ParticleBudget {
+  std::uint64_t particles = 0;
+  int doubles_per_particle = 0;
+};
+ParticleBudget particleBudget(const Scene& scene);
+
+// Where a run of the scene writes its checkpoint (and a restart looks for it by default).
+inline std::string checkpointPath(const Scene& scene) { return scene.output_directory + "/checkpoint.h5"; }
+
+// The particle fields of the enabled effects (-1 / empty when an effect is off).
+template <int D>
+struct SceneFields {
+  std::optional<MomentumFields<D>> mechanics;
+  FieldId waveSpeed = -1, plasticStrain = -1, returnCase = -1;
+  FieldId temperature = -1, latentHeat = -1, liquidFraction = -1;
+};
+
 template <int D>
 class Simulation {
  public:
+  // A fresh run: seeds the bodies, partitions, builds the grid and the solvers. Collective.
   Simulation(MPI_Comm comm, const Scene& scene);
+  // A continued run, built from a checkpoint (as restore()); nothing is seeded. Collective.
+  Simulation(MPI_Comm comm, const Scene& scene, const std::string& checkpoint);
   ~Simulation();
 
   // The largest stable dt (CFL with the current wave speed), capped by dt_max. Collective.
@@ -65,9 +89,10 @@ class Simulation {
   // The complete state (every particle field, time, step, dt, frame, the scene's hash), in a file
   // whose layout does not depend on the rank count, written atomically. Collective.
   void checkpoint(const std::string& path) const;
-  // Continues from a checkpoint written by any rank count for the same scene. Collective.
+  // Continues from a checkpoint written by any rank count for the same scene; throws InputError (on
+  // every rank, the Simulation unchanged) for a damaged, foreign or implausible one. Collective.
   void restore(const std::string& path);
-  std::string checkpointPath() const { return scene_.output_directory + "/checkpoint.h5"; }
+  std::string checkpointPath() const { return caldera::checkpointPath(scene_); }
 
   // Repartitions the active blocks with the scene's partitioner and migrates the particles. Collective.
   RebalanceReport rebalance();
@@ -94,6 +119,9 @@ class Simulation {
   std::string summary() const;
 
  private:
+  struct Blank {};
+  Simulation(MPI_Comm comm, const Scene& scene, Blank);  // fields registered, no particles yet
+  void setUp();               // partition, grid and heat solver for the particles held
   int kernelWidth() const { return static_cast<int>(scene_.kernel) + 1; }
   int ownerOf(const Vec<D>& x) const;
   void distribute();          // migrate every particle to the owner of its base block

@@ -169,10 +169,9 @@ void firstHalf(MPI_Comm comm, const Scene& scene, const std::string& path) {
   sim.checkpoint(path);
 }
 
-// A new Simulation restored from `path`, then 10 steps. Collective over comm.
+// A new Simulation built from the checkpoint at `path`, then 10 steps. Collective over comm.
 Result secondHalf(MPI_Comm comm, const Scene& scene, const std::string& path) {
-  Simulation<2> sim(comm, scene);
-  sim.restore(path);
+  Simulation<2> sim(comm, scene, path);
   EXPECT_EQ(sim.steps(), 10);
   Result r;
   for (int s = 0; s < 10; ++s) {
@@ -321,6 +320,26 @@ TEST(Restart, AcrossRankCounts) {
   }
   MPI_Barrier(comm);
   MPI_Comm_free(&self);
+}
+
+// A Simulation built from a checkpoint does not seed and partition a fresh run first: the particles
+// move to their owners once. Checkpointed at step 0, the restored run starts from the same id
+// blocks as seeding, so it migrates exactly as many particles as the fresh run did (twice as
+// many when it seeded and distributed before reading the checkpoint).
+TEST(Restart, RestoringMovesTheParticlesOnce) {
+  ASSERT_EQ(sizeOf(PETSC_COMM_WORLD), 2) << "run on 2 ranks";
+  TempDir dir;
+  ASSERT_FALSE(dir.path.empty());
+  const Scene scene = sand("sfc");
+  Simulation<2> fresh(PETSC_COMM_WORLD, scene);
+  fresh.checkpoint(dir.path + "/zero.h5");
+  long moved[2] = {static_cast<long>(fresh.particlesMigrated()), 0}, total[2];
+  Simulation<2> restored(PETSC_COMM_WORLD, scene, dir.path + "/zero.h5");
+  moved[1] = static_cast<long>(restored.particlesMigrated());
+  MPI_Allreduce(moved, total, 2, MPI_LONG, MPI_SUM, PETSC_COMM_WORLD);
+  EXPECT_GT(total[0], 0) << "the scene must cross the partition";
+  EXPECT_EQ(total[1], total[0]);
+  EXPECT_EQ(restored.totals().particles, fresh.totals().particles);
 }
 
 TEST(Restart, DamagedOrForeignCheckpointIsRefused) {
