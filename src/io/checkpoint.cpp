@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <sstream>
@@ -204,6 +205,55 @@ Checkpoint<D> readCheckpoint(MPI_Comm comm, const std::string& path,
   return out;
 }
 
+template <int D>
+void checkRestoredState(MPI_Comm comm, const std::string& path, const Particles<D>& P, const Vec<D>& lower,
+                        const Vec<D>& upper, int materials) {
+  h5::agree(comm, [&] {
+    const double* id = P.data(P.id);
+    const auto bad = [&](const std::string& dataset, std::size_t p, const std::string& what) {
+      std::ostringstream os;
+      os << "checkpoint " << path << ": dataset " << dataset << ": particle " << static_cast<long long>(id[p]) << " "
+         << what << " (damaged file?)";
+      throw InputError(os.str());
+    };
+    const auto num = [](double v) {
+      std::ostringstream os;
+      os << v;
+      return os.str();
+    };
+    const Vec<D>* x = P.template as<Vec<D>>(P.x);
+    const double* mass = P.data(P.mass);
+    const double* volume = P.data(P.volume0);
+    const double* material = P.data(P.material);
+    const FieldId F = P.find("F");
+    for (std::size_t p = 0; p < P.size(); ++p) {
+      for (const Field& f : P.fields())
+        for (int c = 0; f.kind == FieldKind::Real && c < f.components; ++c)
+          if (!std::isfinite(f.values[p * f.components + c])) bad(f.name, p, "has a non-finite value");
+      if ((x[p].array() < lower.array()).any() || (x[p].array() > upper.array()).any()) {
+        std::string at, box;
+        for (int a = 0; a < D; ++a) {
+          at += (a ? ", " : "") + num(x[p][a]);
+          box += (a ? " x [" : "[") + num(lower[a]) + ", " + num(upper[a]) + "]";
+        }
+        bad(P.field(P.x).name, p, "is at (" + at + "), outside the domain " + box);
+      }
+      if (!(mass[p] > 0)) bad(P.field(P.mass).name, p, "has mass " + num(mass[p]) + ", not > 0");
+      if (!(volume[p] > 0)) bad(P.field(P.volume0).name, p, "has volume0 " + num(volume[p]) + ", not > 0");
+      if (material[p] < 0 || material[p] >= materials)
+        bad(P.field(P.material).name, p,
+            "has material " + num(material[p]) + "; the scene has " + std::to_string(materials) + " (0 .. " +
+                std::to_string(materials - 1) + ")");
+      if (F >= 0 && !(P.template as<Mat<D>>(F)[p].determinant() > 0))
+        bad("F", p, "has det F = " + num(P.template as<Mat<D>>(F)[p].determinant()) + ", not > 0");
+    }
+  });
+}
+
+template void checkRestoredState<2>(MPI_Comm, const std::string&, const Particles<2>&, const Vec<2>&, const Vec<2>&,
+                                    int);
+template void checkRestoredState<3>(MPI_Comm, const std::string&, const Particles<3>&, const Vec<3>&, const Vec<3>&,
+                                    int);
 template void writeCheckpoint<2>(MPI_Comm, const std::string&, const Particles<2>&,
                                  const CheckpointState&, const std::string&);
 template void writeCheckpoint<3>(MPI_Comm, const std::string&, const Particles<3>&,

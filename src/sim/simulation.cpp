@@ -501,6 +501,8 @@ void Simulation<D>::restore(const std::string& path) {
   for (std::size_t f = 0; same && f < mine.size(); ++f)
     same = mine[f].name == theirs[f].name && mine[f].components == theirs[f].components;
   if (!same) throw InputError(path + ": the checkpoint's particle fields do not match this scene's effects");
+  checkRestoredState<D>(comm_, path, c.particles, lattice_.lower, toVec<D>(scene_.upper),
+                        static_cast<int>(materials_.size()));
   P_ = std::move(c.particles);
   time_ = c.state.time;
   step_ = c.state.step;
