@@ -36,8 +36,51 @@ int commSize(MPI_Comm comm) {
 
 }  // namespace
 
+// The fields a scene's particles carry: the state every scene has (Particles) and what the enabled
+// effects add, in a fixed order (checkpoints list them in this order).
 template <int D>
-Simulation<D>::Simulation(MPI_Comm comm, const Scene& scene)
+SceneFields<D> addSceneFields(const Scene& scene, const std::vector<Material>& materials, Particles<D>& P) {
+  SceneFields<D> f;
+  if (scene.has(Effect::Mechanics)) {
+    f.mechanics = MomentumFields<D>{P.add("F", D * D, FieldKind::Real, "1"), P.add("C", D * D, FieldKind::Real, "1/s"),
+                                    P.add("stress", D * D, FieldKind::Real, "Pa")};
+    f.waveSpeed = P.add("wave_speed", 1, FieldKind::Real, "m/s");
+    bool sand = false;
+    for (const auto& m : materials) sand |= m.yield.has_value();
+    if (sand) {
+      f.plasticStrain = P.add("plastic_strain", 1, FieldKind::Real, "1");
+      f.returnCase = P.add("return_case", 1, FieldKind::Integer, "1");
+    }
+  }
+  if (scene.has(Effect::Heat)) f.temperature = P.add("temperature", 1, FieldKind::Real, "K");
+  if (scene.has(Effect::PhaseChange)) {
+    f.latentHeat = P.add("latent_heat", 1, FieldKind::Real, "J");
+    f.liquidFraction = P.add("liquid_fraction", 1, FieldKind::Real, "1");
+  }
+  // The heat solver's own history field (BDF2); HeatConduction finds it here.
+  if (scene.has(Effect::Heat) && scene.heat.integrator == "bdf2")
+    P.add("temperature_previous", 1, FieldKind::Real, "K");
+  return f;
+}
+
+ParticleBudget particleBudget(const Scene& scene) {
+  ParticleBudget b;
+  for (std::uint64_t n : countParticles(scene)) b.particles += n;
+  const std::vector<Material> materials = resolveMaterials(scene);
+  if (scene.dimension == 2) {
+    Particles<2> P;
+    addSceneFields<2>(scene, materials, P);
+    b.doubles_per_particle = P.doublesPerParticle();
+  } else {
+    Particles<3> P;
+    addSceneFields<3>(scene, materials, P);
+    b.doubles_per_particle = P.doublesPerParticle();
+  }
+  return b;
+}
+
+template <int D>
+Simulation<D>::Simulation(MPI_Comm comm, const Scene& scene, Blank)
     : comm_(comm),
       size_(commSize(comm)),
       scene_(scene),
@@ -48,43 +91,44 @@ Simulation<D>::Simulation(MPI_Comm comm, const Scene& scene)
   CALDERA_MPI(MPI_Comm_rank(comm, &rank_));
   if (scene.dimension != D) throw InputError(scene.file + ": scene is " + std::to_string(scene.dimension) + "D");
   if (scene.has(Effect::Gravity)) gravity_ = toVec<D>(scene.gravity);
-
-  // Fields of the enabled effects only.
-  if (scene.has(Effect::Mechanics)) {
-    mechanics_ = MomentumFields<D>{P_.add("F", D * D, FieldKind::Real, "1"),
-                                   P_.add("C", D * D, FieldKind::Real, "1/s"),
-                                   P_.add("stress", D * D, FieldKind::Real, "Pa")};
-    waveSpeed_ = P_.add("wave_speed", 1, FieldKind::Real, "m/s");
-    bool sand = false;
-    for (const auto& m : materials_) sand |= m.yield.has_value();
-    if (sand) {
-      plasticStrain_ = P_.add("plastic_strain", 1, FieldKind::Real, "1");
-      returnCase_ = P_.add("return_case", 1, FieldKind::Integer, "1");
-    }
-  }
-  if (scene.has(Effect::Heat)) temperature_ = P_.add("temperature", 1, FieldKind::Real, "K");
-  if (scene.has(Effect::PhaseChange)) {
-    latentHeat_ = P_.add("latent_heat", 1, FieldKind::Real, "J");
-    liquidFraction_ = P_.add("liquid_fraction", 1, FieldKind::Real, "1");
-  }
+  const SceneFields<D> f = addSceneFields<D>(scene_, materials_, P_);  // fields of the enabled effects only
+  mechanics_ = f.mechanics;
+  waveSpeed_ = f.waveSpeed;
+  plasticStrain_ = f.plasticStrain;
+  returnCase_ = f.returnCase;
+  temperature_ = f.temperature;
+  latentHeat_ = f.latentHeat;
+  liquidFraction_ = f.liquidFraction;
   for (const auto& m : scene.materials) anyTables_ |= !m.tables.empty();
+}
 
-  seedBodies<D>(comm, scene, P_, temperature_);
+template <int D>
+Simulation<D>::Simulation(MPI_Comm comm, const Scene& scene) : Simulation(comm, scene, Blank{}) {
+  seedBodies<D>(comm_, scene_, P_, temperature_);
   if (mechanics_) {
     Mat<D>* F = P_.template as<Mat<D>>(mechanics_->F);
     for (std::size_t p = 0; p < P_.size(); ++p) F[p].setIdentity();
   }
+  setUp();
+  if (mechanics_) updateStress();
+  if (scene_.write_output) writer_ = std::make_unique<FrameWriter<D>>(comm_, scene_.output_directory);
+}
 
-  // Initial partition: the space-filling curve over the blocks holding particles, weighted by count.
+template <int D>
+Simulation<D>::Simulation(MPI_Comm comm, const Scene& scene, const std::string& checkpoint)
+    : Simulation(comm, scene, Blank{}) {
+  restore(checkpoint);
+  if (scene_.write_output) writer_ = std::make_unique<FrameWriter<D>>(comm_, scene_.output_directory);
+}
+
+template <int D>
+void Simulation<D>::setUp() {
+  // The partition: the space-filling curve over the blocks holding particles, weighted by count.
   partition_ = Partition::spaceFillingCurve(blockWeights(), size_);
   distribute();
-  if (scene.partitioner == "metis") rebalance();
-  sortParticles();
+  if (scene_.partitioner == "metis") rebalance();
   activateGrid();
-
-  if (temperature_ >= 0) heat_ = std::make_unique<HeatConduction<D>>(comm, scene_, P_, temperature_);
-  if (mechanics_) updateStress();
-  if (scene.write_output) writer_ = std::make_unique<FrameWriter<D>>(comm, scene.output_directory);
+  if (temperature_ >= 0) heat_ = std::make_unique<HeatConduction<D>>(comm_, scene_, P_, temperature_);
 }
 
 template <int D>
@@ -191,17 +235,50 @@ void Simulation<D>::activateGrid() {
 
 template <int D>
 double Simulation<D>::stableTimeStep() const {
-  if (!mechanics_) return scene_.heat.dt > 0 ? scene_.heat.dt : scene_.dt_max;
+  // One pass: the fastest particle and wave speed for the CFL limit, and a probe that sums every
+  // value a step reads, so that a NaN or infinity anywhere (std::max would drop a NaN) shows up.
+  const Vec<D>* x = P_.template as<Vec<D>>(P_.x);
   const Vec<D>* v = P_.template as<Vec<D>>(P_.v);
-  double vmax = 0;
-  for (std::size_t p = 0; p < P_.size(); ++p) vmax = std::max(vmax, v[p].squaredNorm());
-  double speed = std::sqrt(vmax) + maxWaveSpeed_, global = 0;
-  if (!std::isfinite(speed)) speed = HUGE_VAL;  // NaN becomes infinity so the reduction sees it
-  CALDERA_MPI(MPI_Allreduce(&speed, &global, 1, MPI_DOUBLE, MPI_MAX, comm_));
-  if (!std::isfinite(global))
-    throw NumericalError("step " + std::to_string(step_) + ", t = " + std::to_string(time_) +
-                         ": a particle velocity or wave speed is not finite");
-  return std::min(scene_.dt_max, global > 0 ? scene_.cfl * scene_.dx / global : scene_.dt_max);
+  const double* c = waveSpeed_ >= 0 ? P_.data(waveSpeed_) : nullptr;
+  const double* theta = temperature_ >= 0 ? P_.data(temperature_) : nullptr;
+  double v2max = 0, cmax = 0, probe = 0;
+  for (std::size_t p = 0; p < P_.size(); ++p) {
+    const double v2 = v[p].squaredNorm();
+    v2max = std::max(v2max, v2);
+    probe += x[p].sum() + v2;
+    if (c) {
+      cmax = std::max(cmax, c[p]);
+      probe += c[p];
+    }
+    if (theta) probe += theta[p];
+  }
+  // Reduced together: the CFL speed and, negated so that MAX finds the smallest, 4 id + field of
+  // the first non-finite value (found by a second pass only when the probe says there is one).
+  enum Bad { Position, Velocity, WaveSpeed, Temperature };
+  static const char* kBadNames[] = {"position", "velocity", "wave_speed", "temperature"};
+  double local[2] = {std::sqrt(v2max) + cmax, -HUGE_VAL}, global[2];
+  if (!std::isfinite(probe)) {
+    const double* id = P_.data(P_.id);
+    for (std::size_t p = 0; p < P_.size(); ++p) {
+      const int bad = !std::isfinite(x[p].sum())                ? Position
+                      : !std::isfinite(v[p].squaredNorm())      ? Velocity
+                      : c && !std::isfinite(c[p])               ? WaveSpeed
+                      : theta && !std::isfinite(theta[p])       ? Temperature
+                                                                : -1;
+      if (bad >= 0) local[1] = std::max(local[1], -(4 * id[p] + bad));
+    }
+  }
+  CALDERA_MPI(MPI_Allreduce(local, global, 2, MPI_DOUBLE, MPI_MAX, comm_));
+  if (global[1] > -HUGE_VAL) {
+    const double key = -global[1];
+    const long id = static_cast<long>(std::floor(key / 4));
+    const int field = static_cast<int>(key - 4.0 * id);
+    throw NumericalError("step " + std::to_string(step_) + ", t = " + std::to_string(time_) + ": particle " +
+                         std::to_string(id) + " has a non-finite " + kBadNames[field] +
+                         (field == WaveSpeed ? " (its deformation gradient or stress went bad)" : ""));
+  }
+  if (!mechanics_) return scene_.heat.dt > 0 ? scene_.heat.dt : scene_.dt_max;
+  return std::min(scene_.dt_max, global[0] > 0 ? scene_.cfl * scene_.dx / global[0] : scene_.dt_max);
 }
 
 template <int D>
@@ -270,7 +347,7 @@ void Simulation<D>::updateStressWith() {
   double* theta = temperature_ >= 0 ? P_.data(temperature_) : nullptr;
   const double* liquid = liquidFraction_ >= 0 ? P_.data(liquidFraction_) : nullptr;
   const bool expansion = scene_.has(Effect::ThermalExpansion), heating = scene_.has(Effect::PlasticHeating);
-  double cmax = 0, dissipated = 0;
+  double dissipated = 0;
   PlasticityReport report;
   // The parameters of particle p (at its temperature when couplings are on) and its elastic F_E.
   auto state = [&](std::size_t p, Material& m, double& stretch) {
@@ -308,7 +385,6 @@ void Simulation<D>::updateStressWith() {
         }
       }
       c[p] = waveSpeedFromSigma<D>(m.elasticity, u.fhat, m.spec->density);
-      cmax = std::max(cmax, c[p]);
     }
   }
   {
@@ -322,10 +398,8 @@ void Simulation<D>::updateStressWith() {
       const ElasticResponse<D> r = elasticResponse<D>(m.elasticity, Fe, m.spec->density);
       tau[p] = r.tau;
       c[p] = r.wave_speed;
-      cmax = std::max(cmax, c[p]);
     }
   }
-  maxWaveSpeed_ = cmax;
   double sums[4] = {static_cast<double>(report.elastic), static_cast<double>(report.tip),
                     static_cast<double>(report.projected), dissipated};
   double global[4];
@@ -427,20 +501,14 @@ void Simulation<D>::restore(const std::string& path) {
   for (std::size_t f = 0; same && f < mine.size(); ++f)
     same = mine[f].name == theirs[f].name && mine[f].components == theirs[f].components;
   if (!same) throw InputError(path + ": the checkpoint's particle fields do not match this scene's effects");
+  checkRestoredState<D>(comm_, path, c.particles, lattice_.lower, toVec<D>(scene_.upper),
+                        static_cast<int>(materials_.size()));
   P_ = std::move(c.particles);
   time_ = c.state.time;
   step_ = c.state.step;
   lastDt_ = c.state.dt;
   frame_ = c.state.frame;
-  partition_ = Partition::spaceFillingCurve(blockWeights(), size_);
-  distribute();
-  if (scene_.partitioner == "metis") rebalance();
-  activateGrid();
-  if (heat_) heat_ = std::make_unique<HeatConduction<D>>(comm_, scene_, P_, temperature_);
-  if (mechanics_) {  // stress and wave speed are part of the state: nothing is recomputed
-    const double* c = P_.data(waveSpeed_);
-    maxWaveSpeed_ = P_.size() ? *std::max_element(c, c + P_.size()) : 0.0;
-  }
+  setUp();  // stress and wave speed are part of the state: nothing is recomputed
 }
 
 template <int D>
