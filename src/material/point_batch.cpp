@@ -1,10 +1,12 @@
 #include "material/point_batch.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <istream>
 #include <nlohmann/json.hpp>
 #include <ostream>
+#include <vector>
 
 #include "core/error.hpp"
 #include "material/return_mapping.hpp"
@@ -52,8 +54,21 @@ std::string project(const Elasticity& e, const DruckerPrager& dp, const json& fh
 
 std::string solve(const std::string& line) {
   json j;
+  // The keys seen so far in each open object: nlohmann::json would keep the last of two equal keys.
+  std::vector<std::vector<std::string>> keys;
+  const json::parser_callback_t refuseDuplicates = [&keys](int, json::parse_event_t event, json& parsed) {
+    if (event == json::parse_event_t::object_start) keys.emplace_back();
+    if (event == json::parse_event_t::object_end) keys.pop_back();
+    if (event == json::parse_event_t::key) {
+      const std::string key = parsed.get<std::string>();
+      if (std::find(keys.back().begin(), keys.back().end(), key) != keys.back().end())
+        throw InputError("duplicate key '" + key + "'");
+      keys.back().push_back(key);
+    }
+    return true;
+  };
   try {
-    j = json::parse(line);
+    j = json::parse(line, refuseDuplicates);
   } catch (const json::parse_error& err) {
     throw InputError(std::string("invalid JSON: ") + err.what());
   }
@@ -91,7 +106,7 @@ std::string solve(const std::string& line) {
 
 BatchLineResult processBatchLine(const std::string& line, long lineNumber) {
   try {
-    return {true, solve(line)};
+    return {true, "{\"line\": " + std::to_string(lineNumber) + ", " + solve(line).substr(1)};
   } catch (const std::exception& err) {  // InputError, and json type errors from odd values
     nlohmann::ordered_json out = {{"line", lineNumber}, {"error", err.what()}};
     return {false, out.dump(-1, ' ', false, nlohmann::ordered_json::error_handler_t::replace)};

@@ -2,8 +2,9 @@
 // the tests call exactly what the tool runs.
 //   in:  {"model": "unilateral_quartic", "dim": 3, "mu": 1e5, "lambda": 1e5,
 //         "friction_angle_deg": 30 | "alpha": 0.2, "fhat": [0.9, 1.0, 1.05]}
-//   out: {"case": "projected", "fhat": [...], "h": [...], "iterations": n}   (17 significant digits)
-//   bad: {"line": n, "error": "..."}
+//   out: {"line": n, "case": "projected", "fhat": [...], "h": [...], "iterations": n}
+//        (17 significant digits; n = the input line, 1-based, so skipped blank lines shift nothing)
+//   bad: {"line": n, "error": "..."}   (also for a key given twice)
 #pragma once
 #include <iosfwd>
 #include <string>
@@ -15,7 +16,7 @@ struct BatchLineResult {
   std::string json;  // the output line, without the newline
 };
 
-// lineNumber is 1-based and only used in error lines.
+// lineNumber (1-based) is the "line" of the output.
 BatchLineResult processBatchLine(const std::string& line, long lineNumber);
 
 // Processes every line of in (blank lines are skipped); returns kExitBadInput if any line was bad.

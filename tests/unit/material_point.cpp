@@ -4,6 +4,7 @@
 
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <vector>
 
 #include "core/error.hpp"
 #include "material/point_batch.hpp"
@@ -91,6 +92,33 @@ TEST(MaterialPoint, BadValuesNameTheProblem) {
                   "unknown key 'rho'"));
   EXPECT_TRUE(has(errorOf(R"([1, 2])"), "object"));
   EXPECT_TRUE(has(errorOf(R"({"model": 3, "dim": 3, "mu": 1, "lambda": 1, "alpha": 0.2, "fhat": [1,1,1]})"), "string"));
+}
+
+TEST(MaterialPoint, DuplicateKeyIsAnError) {
+  // JSON parsers keep the last of two equal keys; a line that says mu twice is ambiguous.
+  const BatchLineResult r = processBatchLine(
+      R"({"model": "quartic", "dim": 3, "mu": 1, "lambda": 1, "alpha": 0.2, "mu": 5, "fhat": [1,1,1]})", 4);
+  EXPECT_FALSE(r.ok) << r.json;
+  const json j = json::parse(r.json);
+  EXPECT_EQ(j["line"], 4);
+  EXPECT_NE(j["error"].get<std::string>().find("duplicate key 'mu'"), std::string::npos) << r.json;
+}
+
+TEST(MaterialPoint, EveryOutputLineCarriesItsInputLine) {
+  // Blank lines produce no output, so only the line number ties a result to its input.
+  std::istringstream in("\n" + kGood + "\n   \n{\"model\": 3}\n\n" + kGood + "\n");
+  std::ostringstream out;
+  EXPECT_EQ(runBatch(in, out), kExitBadInput);
+  std::istringstream lines(out.str());
+  std::vector<long> numbers;
+  std::vector<bool> good;
+  for (std::string l; std::getline(lines, l);) {
+    const json j = json::parse(l);
+    numbers.push_back(j.at("line").get<long>());
+    good.push_back(j.contains("case"));
+  }
+  EXPECT_EQ(numbers, (std::vector<long>{2, 4, 6}));
+  EXPECT_EQ(good, (std::vector<bool>{true, false, true}));
 }
 
 TEST(MaterialPoint, UniaxialStrainStvkMatchesClosedForm) {
