@@ -130,7 +130,7 @@ struct HeatConduction<D>::Impl {
     CALDERA_PETSC(KSPSetTolerances(ksp, 1e-10, 1e-50, 1e300, 10000));
     CALDERA_PETSC(KSPSetNormType(ksp, KSP_NORM_UNPRECONDITIONED));
     CALDERA_PETSC(KSPSetInitialGuessNonzero(ksp, PETSC_TRUE));  // theta^n is a good first guess
-    CALDERA_PETSC(KSPSetFromOptions(ksp));
+    CALDERA_PETSC_AS(InputError, KSPSetFromOptions(ksp));  // the user's -heat_ options
     PetscInt maxit;
     CALDERA_PETSC(KSPGetTolerances(ksp, nullptr, nullptr, nullptr, &maxit));
     history.assign(std::min<PetscInt>(maxit, 100000) + 1, 0);
@@ -364,7 +364,7 @@ struct HeatConduction<D>::Impl {
       CALDERA_PETSC(MatSetSizes(A, nLocal, nLocal, nGlobal, nGlobal));
       CALDERA_PETSC(MatSetType(A, MATAIJ));
       CALDERA_PETSC(MatSetOptionsPrefix(A, "heat_"));
-      CALDERA_PETSC(MatSetFromOptions(A));
+      CALDERA_PETSC_AS(InputError, MatSetFromOptions(A));
       cooI = std::move(I);
       cooJ = std::move(J);
       // PETSc may reorder its copies; ours stay to compare the next pattern against.
@@ -568,10 +568,10 @@ struct HeatConduction<D>::Impl {
       CALDERA_PETSC(VecRestoreArray(x, &xv));
       double t1 = now();
       rep.assemble_seconds = t1 - t0;
-      CALDERA_PETSC(KSPSetUp(ksp));
+      CALDERA_PETSC_AS(NumericalError, KSPSetUp(ksp));  // a solver that cannot work here: exit 3
       double t2 = now();
       rep.setup_seconds = t2 - t1;
-      CALDERA_PETSC(KSPSolve(ksp, b, x));
+      CALDERA_PETSC_AS(NumericalError, KSPSolve(ksp, b, x));
       rep.solve_seconds = now() - t2;
       KSPConvergedReason reason;
       PetscInt its;
