@@ -3,10 +3,12 @@
 //   caldera restart scene.yaml [-checkpoint file] [PETSc options]
 //                                               continue from a checkpoint, on any number of ranks
 //   caldera check scene.yaml                    validate; print the resolved scene and a memory estimate
-// SIGTERM or SIGINT: the step finishes, a checkpoint is written, exit code 0.
-// Exit codes: 0 ok (or stopped with a checkpoint), 1 failure, 2 bad input (nothing written),
-// 3 numerical trouble.
+//   caldera --help                              this text
+// SIGTERM or SIGINT: the step finishes, a checkpoint is written, exit code 4.
+// Exit codes: 0 ok, 1 failure, 2 bad input (nothing written), 3 numerical trouble, 4 stopped by a
+// signal with its checkpoint written.
 #include "core/error.hpp"
+#include "core/petsc_check.hpp"
 #include "scene/scene.hpp"
 #include "sim/simulation.hpp"
 #include "sim/stop_request.hpp"
@@ -25,7 +27,10 @@ namespace {
 const char* kUsage =
     "usage: caldera run <scene.yaml> [PETSc options]\n"
     "       caldera restart <scene.yaml> [-checkpoint <file>] [PETSc options]\n"
-    "       caldera check <scene.yaml>\n";
+    "       caldera check <scene.yaml>\n"
+    "PETSc options of the heat solver take the prefix -heat_ (e.g. -heat_ksp_type cg -heat_pc_type gamg).\n"
+    "Exit codes: 0 ok, 1 failure, 2 bad input, 3 numerical trouble, 4 stopped by SIGTERM/SIGINT\n"
+    "(checkpoint written; continue with caldera restart).\n";
 
 // Particle count and memory, estimated from the scene alone (no allocation).
 void printEstimate(const Scene& s) {
@@ -59,23 +64,41 @@ int runScene(const Scene& scene, bool restart) {
     CALDERA_PETSC(PetscOptionsGetString(nullptr, nullptr, "-checkpoint", path, sizeof path, &given));
     sim.restore(given ? std::string(path) : sim.checkpointPath());
   }
-  sim.run(std::cout);
-  return kExitOk;
+  return sim.run(std::cout) ? kExitOk : kExitStopped;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc < 3 || (std::strcmp(argv[1], "run") && std::strcmp(argv[1], "check") && std::strcmp(argv[1], "restart"))) {
-    std::cerr << kUsage;
+  const std::string command = argc > 1 ? argv[1] : "";
+  if (command == "--help" || command == "-h" || command == "help") {
+    std::cout << kUsage;
+    return kExitOk;
+  }
+  if (command != "run" && command != "check" && command != "restart") {
+    std::cerr << "caldera: " << (command.empty() ? "missing command" : "unknown command '" + command + "'")
+              << " (allowed: run, restart, check)\n" << kUsage;
     return kExitBadInput;
   }
-  const std::string command = argv[1], path = argv[2];
-  // PETSc sees the arguments after the scene file (its options), plus PETSC_OPTIONS.
+  if (argc < 3) {
+    std::cerr << "caldera " << command << ": missing scene file\n" << kUsage;
+    return kExitBadInput;
+  }
+  const std::string path = argv[2];
+  // PETSc sees the arguments after the scene file (its options), plus PETSC_OPTIONS. Its errors
+  // (a missing -options_file, a bad -heat_ value) reach the user as one line, not a traceback.
   argv[2] = argv[0];
   int petscArgc = argc - 2;
   char** petscArgv = argv + 2;
-  PetscCall(PetscInitialize(&petscArgc, &petscArgv, nullptr, nullptr));
+  PetscPushErrorHandler(quietPetscErrors, nullptr);
+  if (PetscInitialize(&petscArgc, &petscArgv, nullptr, nullptr)) {
+    int rank = 0, initialized = 0;
+    MPI_Initialized(&initialized);
+    if (initialized) MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+    if (rank == 0) std::cerr << "caldera: error: PETSc options: " << lastPetscError() << "\n";
+    if (initialized) MPI_Finalize();
+    return kExitBadInput;
+  }
   int rank;
   MPI_Comm_rank(PETSC_COMM_WORLD, &rank);
   int code = kExitOk;

@@ -15,6 +15,7 @@ struct NumericalError : std::runtime_error {
 };
 
 // Exit codes of the command-line tools (documented in README.md).
-enum ExitCode : int { kExitOk = 0, kExitFailure = 1, kExitBadInput = 2, kExitNumerical = 3 };
+// kExitStopped: a signal (SIGTERM, SIGINT) stopped the run after writing its checkpoint.
+enum ExitCode : int { kExitOk = 0, kExitFailure = 1, kExitBadInput = 2, kExitNumerical = 3, kExitStopped = 4 };
 
 }  // namespace caldera

@@ -1,6 +1,7 @@
 #include "sim/simulation.hpp"
 
 #include "core/error.hpp"
+#include "core/petsc_check.hpp"
 #include "io/checkpoint.hpp"
 #include "io/output.hpp"
 #include "material/elasticity.hpp"
@@ -11,6 +12,7 @@
 #include "physics/grid_velocity.hpp"
 #include "physics/thermomechanics.hpp"
 #include "sim/stop_request.hpp"
+#include "sim/unused_options.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -84,7 +86,6 @@ Simulation<D>::Simulation(MPI_Comm comm, const Scene& scene)
 
   if (temperature_ >= 0) heat_ = std::make_unique<HeatConduction<D>>(comm, scene_, P_, temperature_);
   if (mechanics_) updateStress();
-  if (scene.write_output) writer_ = std::make_unique<FrameWriter<D>>(comm, scene.output_directory);
 }
 
 template <int D>
@@ -459,8 +460,17 @@ bool Simulation<D>::run(std::ostream& out) {
     os << "\n";
     say(os.str());
   }
+  // Set-up ends here. The heat solver is built once (operator and preconditioner) so that every
+  // option it will read has been read; an option of Caldera's that nothing read is then an error.
+  // The output directory is created only after that: a run refused during set-up (a bad option, a
+  // missing checkpoint) leaves nothing behind.
+  if (heat_ && heat_->operatorMatrix(grid_, 1, 1, scene_.dt_max))
+    CALDERA_PETSC_AS(NumericalError, KSPSetUp(heat_->solver()));
+  refuseUnusedOptions(false);
+  if (scene_.write_output && !writer_) writer_ = std::make_unique<FrameWriter<D>>(comm_, scene_.output_directory);
   if (step_ == 0) writeFrame(0);
   const int firstFrame = frame_ + 1;
+  const long firstStepOfRun = step_;
   for (int frame = firstFrame; frame <= scene_.frames; ++frame) {
     const double target = frame * frameTime;
     const long firstStep = step_;
@@ -473,6 +483,7 @@ bool Simulation<D>::run(std::ostream& out) {
         throw NumericalError("step " + std::to_string(step_) + ", t = " + std::to_string(time_) + ": dt = " +
                              std::to_string(dt) + " fell below time.dt_min");
       step(dt);
+      if (step_ == firstStepOfRun + 1) refuseUnusedOptions(true);  // the solve-time options too
       lastDt_ = dt;
       int stop = stopRequested() ? 1 : 0, anyStop = 0;
       CALDERA_MPI(MPI_Allreduce(&stop, &anyStop, 1, MPI_INT, MPI_MAX, comm_));

@@ -8,7 +8,8 @@
 #     1 whatever the ranks returned. Checked: the message, a complete checkpoint, the restart;
 #     mpirun's exit code is printed, not checked.
 #  2. SIGTERM to the rank processes (what a batch system does at the time limit): the same, and
-#     mpirun's exit code, which is then caldera's, must be 0.
+#     mpirun's exit code, which is then caldera's, must be 4 (stopped, checkpoint written).
+#  3. SIGINT to a 1-rank run without mpirun: exit 4 as well.
 # usage: bash sigterm.sh <caldera> <source-dir>
 set -u
 caldera=$1
@@ -74,6 +75,19 @@ wait $mpid
 mrc=$?
 cat "$c/log"
 echo "mpirun exit $mrc"
-[ $mrc -eq 0 ] || fail "exit code $mrc, expected 0"
+[ $mrc -eq 4 ] || fail "exit code $mrc, expected 4"
+check_stopped "$c"
+
+echo "=== 3. SIGINT to caldera run directly (no mpirun)"
+c=$work/direct; mkdir -p "$c"; scene "$c"
+"$caldera" run "$c/scene.yaml" > "$c/log" 2>&1 &
+pid=$!
+wait_for_frame "$c" $pid
+kill -INT $pid
+wait $pid
+rc=$?
+cat "$c/log"
+echo "caldera exit $rc"
+[ $rc -eq 4 ] || fail "exit code $rc, expected 4"
 check_stopped "$c"
 echo PASS
