@@ -9,8 +9,11 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <sstream>
 #include <stdexcept>
 
@@ -41,6 +44,19 @@ void fsyncPath(const std::string& path, bool directory) {
   if (rc != 0) throw std::runtime_error("fsync of " + path + " failed: " + std::strerror(err));
 }
 
+// Test hook for the fault tests (tests/scripted/checkpoint_kill.sh), not a feature: with
+// CALDERA_TEST_PAUSE_IN_CHECKPOINT=<file> set, the first checkpoint write that would replace an
+// existing checkpoint stops inside the write, with the data flushed to <path>.tmp but the file
+// neither closed nor renamed. Rank 0 then creates <file> and every rank waits to be killed, so the
+// test kills exactly there instead of racing the writer.
+void pauseInWriteForTests(int rank, const std::string& path, const std::string& tmp) {
+  const char* ready = std::getenv("CALDERA_TEST_PAUSE_IN_CHECKPOINT");
+  std::error_code ec;
+  if (!ready || !*ready || !fs::exists(path, ec)) return;
+  if (rank == 0) std::ofstream(ready) << tmp << "\n";
+  for (;;) ::pause();
+}
+
 std::vector<std::string> splitNames(const std::string& s) {
   std::vector<std::string> out;
   std::stringstream in(s);
@@ -62,28 +78,35 @@ void writeCheckpoint(MPI_Comm comm, const std::string& path, const Particles<D>&
   const IdBlock block = idBlock(total, size, rank);
   const std::string tmp = path + ".tmp";
 
-  h5::agree(comm, [&] {
-    h5::QuietErrors quiet;
-    h5::Id file = h5::createFile(comm, tmp);
-    h5::writeAttribute(file, "format", std::string(kCheckpointFormat), tmp);
-    h5::writeAttribute(file, "version", std::int64_t(kCheckpointVersion), tmp);
-    h5::writeAttribute(file, "dimension", std::int64_t(D), tmp);
-    h5::writeAttribute(file, "particles", std::int64_t(total), tmp);
-    h5::writeAttribute(file, "time", state.time, tmp);
-    h5::writeAttribute(file, "step", std::int64_t(state.step), tmp);
-    h5::writeAttribute(file, "dt", state.dt, tmp);
-    h5::writeAttribute(file, "frame", std::int64_t(state.frame), tmp);
-    h5::writeAttribute(file, "scene_hash", scene_hash, tmp);
-    writeParticleGroup<D>(file, tmp, sorted, block.begin, total);
-    h5::check(H5Fflush(file, H5F_SCOPE_GLOBAL), tmp, "H5Fflush");
-    file.close(tmp, "file");
+  writeFileCollectively(comm, tmp, particleFileBytes(sorted.fields(), total), [&](hid_t file) {
+    h5::agree(comm, [&] {
+      h5::writeAttribute(file, "format", std::string(kCheckpointFormat), tmp);
+      h5::writeAttribute(file, "version", std::int64_t(kCheckpointVersion), tmp);
+      h5::writeAttribute(file, "dimension", std::int64_t(D), tmp);
+      h5::writeAttribute(file, "particles", std::int64_t(total), tmp);
+      h5::writeAttribute(file, "time", state.time, tmp);
+      h5::writeAttribute(file, "step", std::int64_t(state.step), tmp);
+      h5::writeAttribute(file, "dt", state.dt, tmp);
+      h5::writeAttribute(file, "frame", std::int64_t(state.frame), tmp);
+      h5::writeAttribute(file, "scene_hash", scene_hash, tmp);
+    });
+    writeParticleGroup<D>(comm, file, tmp, sorted, block.begin, total);
+    h5::agree(comm, [&] { h5::check(H5Fflush(file, H5F_SCOPE_GLOBAL), tmp, "H5Fflush"); });
+    pauseInWriteForTests(rank, path, tmp);
   });
   MPI_Barrier(comm);  // all ranks closed: the data is in the file
 
+  // The previous checkpoint is replaced only by a complete new one; a failure leaves it and
+  // removes the .tmp.
   h5::agree(comm, [&] {
     if (rank != 0) return;
-    fsyncPath(tmp, false);
-    atomicRename(tmp, path);
+    try {
+      fsyncPath(tmp, false);
+      atomicRename(tmp, path);
+    } catch (...) {
+      std::remove(tmp.c_str());
+      throw;
+    }
     fs::path dir = fs::path(path).parent_path();
     fsyncPath(dir.empty() ? "." : dir.string(), true);
   });

@@ -8,8 +8,29 @@
 
 namespace caldera::h5 {
 
+namespace {
+
+// The first description on HDF5's error stack walked from where the error began ("File too
+// large", an MPI error string): it says why, where the outer entries only say what.
+std::string innermostError() {
+  std::string detail;
+  H5Ewalk2(
+      H5E_DEFAULT, H5E_WALK_UPWARD,
+      [](unsigned n, const H5E_error2_t* e, void* out) -> herr_t {
+        if (n == 0 && e->desc) *static_cast<std::string*>(out) = e->desc;
+        return 0;
+      },
+      &detail);
+  return detail;
+}
+
+}  // namespace
+
 hid_t check(hid_t status, const std::string& file, const std::string& what) {
-  if (status < 0) throw std::runtime_error(file + ": HDF5 " + what + " failed");
+  if (status < 0) {
+    const std::string why = innermostError();
+    throw std::runtime_error(file + ": HDF5 " + what + " failed" + (why.empty() ? "" : " (" + why + ")"));
+  }
   return status;
 }
 

@@ -4,6 +4,10 @@
 #include "io/hdf5_file.hpp"
 #include "io/redistribute.hpp"
 
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -60,10 +64,13 @@ std::string formatDouble(double v) {
 }  // namespace
 
 template <int D>
-void writeParticleGroup(hid_t file, const std::string& path, const Particles<D>& sorted,
+void writeParticleGroup(MPI_Comm comm, hid_t file, const std::string& path, const Particles<D>& sorted,
                         Index offset, Index total) {
-  h5::Id group = h5::createGroup(file, "particles", path);
-  h5::writeAttribute(group, "field_names", joinNames(sorted.fields()), path);
+  h5::Id group;
+  h5::agree(comm, [&] {
+    group = h5::createGroup(file, "particles", path);
+    h5::writeAttribute(group, "field_names", joinNames(sorted.fields()), path);
+  });
   const std::size_t n = sorted.size();
   std::vector<double> real;
   std::vector<std::int64_t> integer;
@@ -81,21 +88,64 @@ void writeParticleGroup(hid_t file, const std::string& path, const Particles<D>&
           for (int j = 0; j < D; ++j) transposed[p * c + i * D + j] = values[p * c + i + j * D];
       values = transposed.data();
     }
-    h5::Id dset;
-    if (f.kind == FieldKind::Integer) {
-      integer.resize(n * c);
-      for (std::size_t k = 0; k < n * c; ++k) integer[k] = std::llround(values[k]);
-      dset = h5::writeRows(group, f.name, shape, hsize_t(offset), hsize_t(n), integer.data(), path);
-    } else {
-      dset = h5::writeRows(group, f.name, shape, hsize_t(offset), hsize_t(n), values, path);
-    }
-    h5::writeAttribute(dset, "unit", f.unit, path);
-    h5::writeAttribute(dset, "kind", std::string(f.kind == FieldKind::Integer ? "integer" : "real"),
-                       path);
-    h5::writeAttribute(dset, "components", std::int64_t(c), path);
-    dset.close(path, "dataset " + f.name);
+    h5::agree(comm, [&] {
+      h5::Id dset;
+      if (f.kind == FieldKind::Integer) {
+        integer.resize(n * c);
+        for (std::size_t k = 0; k < n * c; ++k) integer[k] = std::llround(values[k]);
+        dset = h5::writeRows(group, f.name, shape, hsize_t(offset), hsize_t(n), integer.data(), path);
+      } else {
+        dset = h5::writeRows(group, f.name, shape, hsize_t(offset), hsize_t(n), values, path);
+      }
+      h5::writeAttribute(dset, "unit", f.unit, path);
+      h5::writeAttribute(dset, "kind", std::string(f.kind == FieldKind::Integer ? "integer" : "real"), path);
+      h5::writeAttribute(dset, "components", std::int64_t(c), path);
+      dset.close(path, "dataset " + f.name);
+    });
   }
-  group.close(path, "group /particles");
+  h5::agree(comm, [&] { group.close(path, "group /particles"); });
+}
+
+std::uint64_t particleFileBytes(const std::vector<Field>& fields, Index total) {
+  std::uint64_t bytes = 64 * 1024;  // superblock, root group and its attributes, with room to spare
+  for (const Field& f : fields) bytes += 8 * std::uint64_t(total) * f.components + 8 * 1024;
+  return bytes;
+}
+
+namespace {
+
+// Rank 0: allocates the disk blocks of the whole file now; throws naming the file and the reason
+// (ENOSPC, EDQUOT, EFBIG) and gives the blocks back if the disk cannot hold it.
+void reserveSpace(const std::string& path, std::uint64_t bytes) {
+  const int fd = ::open(path.c_str(), O_WRONLY);
+  if (fd < 0) throw std::runtime_error("cannot open " + path + ": " + std::strerror(errno));
+  const int err = ::posix_fallocate(fd, 0, static_cast<off_t>(bytes));
+  if (err != 0 && ::ftruncate(fd, 0) != 0) { /* the .tmp is removed next anyway */ }
+  ::close(fd);
+  if (err != 0)
+    throw std::runtime_error(path + ": cannot write " + std::to_string(bytes) + " bytes: " + std::strerror(err));
+}
+
+}  // namespace
+
+void writeFileCollectively(MPI_Comm comm, const std::string& tmp, std::uint64_t bytes,
+                           const std::function<void(hid_t)>& body) {
+  int rank = 0;
+  MPI_Comm_rank(comm, &rank);
+  h5::QuietErrors quiet;
+  h5::Id file;
+  try {
+    h5::agree(comm, [&] { file = h5::createFile(comm, tmp); });
+    h5::agree(comm, [&] {
+      if (rank == 0) reserveSpace(tmp, bytes);
+    });
+    body(file);
+    h5::agree(comm, [&] { file.close(tmp, "file"); });
+  } catch (...) {
+    file.reset();  // collective: every rank is here, in step
+    if (rank == 0) std::remove(tmp.c_str());
+    throw;
+  }
 }
 
 void atomicRename(const std::string& from, const std::string& to) {
@@ -237,24 +287,28 @@ void FrameWriter<D>::write(const Particles<D>& particles, double time, long step
   const std::string final_path = framePath(frame);
   const std::string tmp = final_path + ".tmp";
 
-  h5::agree(comm_, [&] {
-    h5::QuietErrors quiet;
-    h5::Id file = h5::createFile(comm_, tmp);
-    h5::writeAttribute(file, "format", std::string(kFrameFormat), tmp);
-    h5::writeAttribute(file, "version", std::int64_t(kFrameFormatVersion), tmp);
-    h5::writeAttribute(file, "time", time, tmp);
-    h5::writeAttribute(file, "step", std::int64_t(step), tmp);
-    h5::writeAttribute(file, "frame", std::int64_t(frame), tmp);
-    h5::writeAttribute(file, "dimension", std::int64_t(D), tmp);
-    h5::writeAttribute(file, "particles", std::int64_t(total), tmp);
-    writeParticleGroup<D>(file, tmp, sorted, block.begin, total);
-    file.close(tmp, "file");
+  writeFileCollectively(comm_, tmp, particleFileBytes(sorted.fields(), total), [&](hid_t file) {
+    h5::agree(comm_, [&] {
+      h5::writeAttribute(file, "format", std::string(kFrameFormat), tmp);
+      h5::writeAttribute(file, "version", std::int64_t(kFrameFormatVersion), tmp);
+      h5::writeAttribute(file, "time", time, tmp);
+      h5::writeAttribute(file, "step", std::int64_t(step), tmp);
+      h5::writeAttribute(file, "frame", std::int64_t(frame), tmp);
+      h5::writeAttribute(file, "dimension", std::int64_t(D), tmp);
+      h5::writeAttribute(file, "particles", std::int64_t(total), tmp);
+    });
+    writeParticleGroup<D>(comm_, file, tmp, sorted, block.begin, total);
   });
   MPI_Barrier(comm_);  // every rank's data is in the file before it gets its final name
 
   h5::agree(comm_, [&] {
     if (rank_ != 0) return;
-    atomicRename(tmp, final_path);
+    try {
+      atomicRename(tmp, final_path);
+    } catch (...) {
+      std::remove(tmp.c_str());
+      throw;
+    }
     FrameInfo info;
     info.frame = frame;
     info.time = time;
@@ -277,20 +331,21 @@ void FrameWriter<D>::writeXdmf() const {
   std::vector<FrameInfo> list;
   for (const auto& [k, info] : frames_) list.push_back(info);
   const std::string path = xdmfPath(), tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::trunc);
-    if (!out) throw std::runtime_error("cannot write " + tmp);
-    out << xdmfText(list, D);
-    out.close();
-    if (!out) throw std::runtime_error("cannot write " + tmp);
+  std::ofstream out(tmp, std::ios::trunc);
+  if (out) out << xdmfText(list, D);
+  out.close();
+  if (!out) {
+    const int err = errno;
+    std::remove(tmp.c_str());
+    throw std::runtime_error("cannot write " + tmp + ": " + std::strerror(err));
   }
   atomicRename(tmp, path);
 }
 
 template FieldLayout fieldLayout<2>(const Field&);
 template FieldLayout fieldLayout<3>(const Field&);
-template void writeParticleGroup<2>(hid_t, const std::string&, const Particles<2>&, Index, Index);
-template void writeParticleGroup<3>(hid_t, const std::string&, const Particles<3>&, Index, Index);
+template void writeParticleGroup<2>(MPI_Comm, hid_t, const std::string&, const Particles<2>&, Index, Index);
+template void writeParticleGroup<3>(MPI_Comm, hid_t, const std::string&, const Particles<3>&, Index, Index);
 template class FrameWriter<2>;
 template class FrameWriter<3>;
 

@@ -8,6 +8,7 @@
 #include <hdf5.h>
 #include <mpi.h>
 
+#include <functional>
 #include <map>
 #include <string>
 #include <vector>
@@ -29,10 +30,24 @@ FieldLayout fieldLayout(const Field& field);
 
 // Collective. Writes the group /particles of an open file: one dataset per field, in id order,
 // rows [offset, offset + sorted.size()) from this rank (sorted = output of redistributeById).
-// Each dataset carries the attributes unit, kind ("real" | "integer") and components.
+// Each dataset carries the attributes unit, kind ("real" | "integer") and components. The ranks
+// agree after each dataset (h5::agree): a failed write on one rank throws on every rank there.
 template <int D>
-void writeParticleGroup(hid_t file, const std::string& path, const Particles<D>& sorted,
+void writeParticleGroup(MPI_Comm comm, hid_t file, const std::string& path, const Particles<D>& sorted,
                         Index offset, Index total);
+
+// Collective. Writes <tmp> with the MPI-IO driver: create, reserve `bytes` of disk for it, then
+// body(file), then close, the ranks agreeing on the outcome of each stage (body agrees within
+// itself). On a failure anywhere, every rank closes the file, rank 0 removes <tmp>, and every rank
+// throws: nothing is left half-written and no rank is left waiting in a collective call.
+// The reservation (posix_fallocate) is what makes a full disk, a quota or a file-size limit fail
+// before HDF5 writes anything: HDF5 (1.10) cannot close a file whose writes failed and crashes
+// at MPI_Finalize. `bytes` is an upper bound of the file's size (see particleFileBytes).
+void writeFileCollectively(MPI_Comm comm, const std::string& tmp, std::uint64_t bytes,
+                           const std::function<void(hid_t)>& body);
+
+// Upper bound of the size of a frame or checkpoint file holding `fields` for `total` particles.
+std::uint64_t particleFileBytes(const std::vector<Field>& fields, Index total);
 
 // What the XDMF index needs to know about one frame file.
 struct FrameInfo {

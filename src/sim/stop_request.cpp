@@ -11,6 +11,9 @@ extern "C" void onStopSignal(int) { requested = 1; }
 void installStopHandlers() {
   std::signal(SIGTERM, onStopSignal);
   std::signal(SIGINT, onStopSignal);
+  // Past the file-size limit (ulimit -f) a write then fails with EFBIG, which the writers report
+  // like a full disk, instead of SIGXFSZ killing the rank.
+  std::signal(SIGXFSZ, SIG_IGN);
 }
 
 bool stopRequested() { return requested != 0; }

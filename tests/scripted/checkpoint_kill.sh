@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
-# A run that checkpoints every frame is killed with SIGKILL (every rank and mpirun) while a
-# checkpoint is being written, i.e. while <output>/checkpoint.h5.tmp exists. The previous
-# checkpoint.h5 must survive intact: `caldera restart` from it (on 2 ranks, then once more on 1
-# rank from a copy) succeeds and finishes the scene. The kill is retried (a fresh run each time) until
-# it lands during a write; how each attempt landed is printed.
+# A run that checkpoints every frame is killed with SIGKILL (every rank and mpirun) inside a
+# checkpoint write: the test hook CALDERA_TEST_PAUSE_IN_CHECKPOINT (src/io/checkpoint.cpp) makes the
+# writer stop in the first write that replaces a checkpoint, with <output>/checkpoint.h5.tmp
+# flushed but neither closed nor renamed, and create a ready file; the kill follows the ready file,
+# so it always lands inside the write, whatever the load. The previous checkpoint.h5 must survive
+# intact: `caldera restart` from it (on 2 ranks, then once more on 1 rank from a copy) succeeds and
+# finishes the scene.
 # usage: bash checkpoint_kill.sh <caldera> <source-dir>
 set -u
 caldera=$1
@@ -21,34 +23,23 @@ make_scene() {  # $1 = output directory
       "$src/configs/scenes/sand-pile-2d.yaml"
 }
 
-landed=no
-for attempt in 1 2 3 4 5 6 7 8; do
-  run=$work/attempt$attempt
-  mkdir -p "$run/out"
-  make_scene "$run/out" > "$run/scene.yaml"
-  "$mpirun" -n 2 "$caldera" run "$run/scene.yaml" > "$run/log" 2>&1 &
-  mpid=$!
-  ckpt=$run/out/checkpoint.h5
-  # Arm once a complete checkpoint exists, then kill the moment the next .tmp appears.
-  while kill -0 $mpid 2>/dev/null && [ ! -e "$ckpt" ]; do sleep 0.01; done
-  while kill -0 $mpid 2>/dev/null && [ ! -e "$ckpt.tmp" ]; do :; done
-  ranks=$(pgrep -P $mpid)
-  kill -9 $ranks $mpid 2>/dev/null
-  wait $mpid 2>/dev/null
-  for r in $ranks; do while kill -0 $r 2>/dev/null; do sleep 0.01; done; done
-  if [ ! -e "$ckpt" ]; then
-    echo "attempt $attempt: the run ended before a checkpoint existed"; cat "$run/log"; exit 1
-  fi
-  if [ -e "$ckpt.tmp" ]; then
-    echo "attempt $attempt: SIGKILL landed during a checkpoint write ($(stat -c %s "$ckpt.tmp") bytes of .tmp left, checkpoint.h5 $(stat -c %s "$ckpt") bytes)"
-    landed=yes
-    break
-  fi
-  echo "attempt $attempt: SIGKILL landed after the write (the .tmp was already renamed); retrying"
-done
-if [ $landed != yes ]; then
-  echo "FAIL: the kill never landed during a checkpoint write in 8 attempts"; exit 1
+run=$work/run
+mkdir -p "$run/out"
+make_scene "$run/out" > "$run/scene.yaml"
+ckpt=$run/out/checkpoint.h5
+CALDERA_TEST_PAUSE_IN_CHECKPOINT=$run/paused "$mpirun" -n 2 -x CALDERA_TEST_PAUSE_IN_CHECKPOINT \
+  "$caldera" run "$run/scene.yaml" > "$run/log" 2>&1 &
+mpid=$!
+while kill -0 $mpid 2>/dev/null && [ ! -e "$run/paused" ]; do sleep 0.05; done
+ranks=$(pgrep -P $mpid)
+kill -9 $ranks $mpid 2>/dev/null
+wait $mpid 2>/dev/null
+for r in $ranks; do while kill -0 $r 2>/dev/null; do sleep 0.01; done; done
+if [ ! -e "$run/paused" ]; then
+  echo "FAIL: the run ended without pausing inside a checkpoint write"; cat "$run/log"; exit 1
 fi
+[ -e "$ckpt" ] && [ -e "$ckpt.tmp" ] || { echo "FAIL: expected checkpoint.h5 and checkpoint.h5.tmp"; ls -l "$run/out"; exit 1; }
+echo "SIGKILL landed inside a checkpoint write ($(stat -c %s "$ckpt.tmp") bytes of .tmp left, checkpoint.h5 $(stat -c %s "$ckpt") bytes)"
 echo "--- log of the killed run (tail)"; tail -n 3 "$run/log"
 
 cp "$ckpt" "$run/previous.h5"
