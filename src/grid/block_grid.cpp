@@ -101,8 +101,11 @@ void BlockGrid<D>::activate(const Vec<D>* x, std::size_t count, int width, const
       }
     }
   }
-  haloNeighbours_ = static_cast<int>(requests.size());
-  for (const auto& r : requested) haloNeighbours_ += requests.count(r.first) ? 0 : 1;
+  haloRanks_.clear();
+  for (const auto& r : requests) haloRanks_.push_back(r.first);
+  for (const auto& r : requested)
+    if (!requests.count(r.first)) haloRanks_.push_back(r.first);
+  std::sort(haloRanks_.begin(), haloRanks_.end());
   if (halo_) CALDERA_PETSC(PetscSFDestroy(&halo_));
   CALDERA_PETSC(PetscSFCreate(comm_, &halo_));
   CALDERA_PETSC(PetscSFSetGraph(halo_, static_cast<PetscInt>(ownedNodes()), static_cast<PetscInt>(leaves.size()),

@@ -62,8 +62,9 @@ class BlockGrid {
   }
   Vec<D> nodePosition(std::size_t localNode) const { return lattice_.position(nodeCoords(localNode)); }
   PetscSF halo() const { return halo_; }
-  // Ranks this rank exchanges halo data with (for the scaling report).
-  int haloNeighbours() const { return haloNeighbours_; }
+  // Ranks this rank exchanges halo data with (sorted; the scaling tests and report).
+  const std::vector<int>& haloRanks() const { return haloRanks_; }
+  int haloNeighbours() const { return static_cast<int>(haloRanks_.size()); }
   std::size_t ghostNodes() const { return localNodes() - ownedNodes(); }
 
  private:
@@ -79,7 +80,7 @@ class BlockGrid {
   std::vector<int> neighbours_;  // kNeighbours per local block, -1 where not active
   std::vector<int> particleBlock_;
   PetscSF halo_ = nullptr;
-  int haloNeighbours_ = 0;
+  std::vector<int> haloRanks_;
   mutable std::vector<MPI_Datatype> units_;  // contiguous types by component count
 };
 

@@ -128,8 +128,6 @@ struct World {
 
 template <int D>
 World<D> distribute(MPI_Comm comm, const Scene& s, Particles<D>& P) {
-  int ranks;
-  MPI_Comm_size(comm, &ranks);
   const BlockLattice<D> lattice(vec<D>(s.lower), vec<D>(s.upper), s.dx, s.block_size);
   World<D> w;
   w.grid = std::make_unique<BlockGrid<D>>(comm, lattice);
@@ -138,7 +136,7 @@ World<D> distribute(MPI_Comm comm, const Scene& s, Particles<D>& P) {
   std::map<BlockKey, double> weights;
   for (std::size_t p = 0; p < P.size(); ++p) weights[w.grid->blockOf(w.grid->baseNode(x[p], width))] += 1;
   std::vector<std::pair<BlockKey, double>> local(weights.begin(), weights.end());
-  w.partition = Partition::spaceFillingCurve(Partition::gather(comm, local), ranks);
+  w.partition = Partition::spaceFillingCurve(comm, local);
   std::vector<int> dest(P.size());
   for (std::size_t p = 0; p < P.size(); ++p)
     dest[p] = w.partition.owner(w.grid->blockOf(w.grid->baseNode(x[p], width)));

@@ -1,6 +1,7 @@
 // Sparse data exchange: each rank sends a vector to a few ranks that do not know they will
-// receive it. PETSc's PetscCommBuildTwoSided discovers the senders (no all-to-all over the
-// communicator), then one message per neighbour rank carries the data.
+// receive it. PETSc's PetscCommBuildTwoSided discovers the senders, then one message per
+// neighbour rank carries the data. Discovery uses the non-blocking-barrier algorithm: messages go
+// only to the ranks that get data (PETSc's default reduces a P-sized array on every rank).
 #pragma once
 #include "core/petsc_check.hpp"
 
@@ -26,6 +27,7 @@ std::map<int, std::vector<T>> sparseExchange(MPI_Comm comm, const std::map<int, 
       to.push_back(rank);
       counts.push_back(static_cast<PetscMPIInt>(data.size()));
     }
+  CALDERA_PETSC(PetscCommBuildTwoSidedSetType(comm, PETSC_BUILDTWOSIDED_IBARRIER));  // PetscSF set-up too
   PetscMPIInt nfrom = 0, *from = nullptr;
   PetscMPIInt* fromCounts = nullptr;
   CALDERA_PETSC(PetscCommBuildTwoSided(comm, 1, MPI_INT, static_cast<PetscMPIInt>(to.size()), to.data(),

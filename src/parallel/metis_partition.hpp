@@ -1,28 +1,19 @@
-// Graph partitioning of the active blocks with METIS k-way. Vertices are blocks weighted by their
-// particles (plus a small grid cost); edges join face-neighbour blocks, weighted by the halo a cut
-// there would create. The new parts are relabelled to overlap the old owners as much as possible,
-// so a repartition moves few particles.
+// Graph partitioning of the active blocks with METIS k-way, on rank 0, for small rank counts (the
+// block list is replicated on every rank; docs/scaling.md). Vertices are blocks weighted by
+// blockCost; edges join face-neighbour blocks, weighted by the halo a cut there would create. The
+// new parts are relabelled to overlap the old owners as much as possible, so a repartition moves
+// few particles.
 #pragma once
 #include "parallel/partition.hpp"
 
 namespace caldera {
 
-struct PartitionQuality {
-  double imbalance = 1;    // max part weight / mean part weight
-  double edge_cut = 0;     // total weight of cut edges (nodes of halo)
-  Index blocks = 0;
-};
-
-// blocks: (key, particle count) of all active blocks, identical on every rank (Partition::gather).
-// `previous` gives the old owners for the relabelling. Deterministic: computed on rank 0, broadcast.
+// The owner of each of `blocks`: (key, particle count) of all active blocks, identical on every
+// rank (Partition::gather). `previous` gives the old owners for the relabelling. Deterministic:
+// computed on rank 0, broadcast. The result overrides a curve split (Partition::assign), which
+// owns the blocks that become active later.
 template <int D>
-Partition metisPartition(MPI_Comm comm, const std::vector<std::pair<BlockKey, double>>& blocks, int ranks,
-                         const Partition& previous, int nodesPerBlockFace);
-
-// Imbalance and edge cut of an assignment of the given blocks (for the report and the comparison
-// of METIS with the space-filling curve).
-template <int D>
-PartitionQuality partitionQuality(const std::vector<std::pair<BlockKey, double>>& blocks, const Partition& partition,
-                                  int ranks, int nodesPerBlockFace);
+std::unordered_map<BlockKey, int> metisOwners(MPI_Comm comm, const std::vector<std::pair<BlockKey, double>>& blocks,
+                                              const Partition& previous, int nodesPerBlockFace);
 
 }  // namespace caldera

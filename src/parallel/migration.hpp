@@ -4,11 +4,18 @@
 #include "parallel/exchange.hpp"
 #include "particles/particles.hpp"
 
+#include <algorithm>
+
 namespace caldera {
 
-// destination[p] is the rank that must own particle p; returns how many particles this rank sent.
+struct MigrationReport {
+  std::size_t sent = 0;    // particles this rank sent
+  std::vector<int> peers;  // ranks it sent particles to or received particles from (sorted)
+};
+
+// destination[p] is the rank that must own particle p. Collective.
 template <int D>
-std::size_t migrate(MPI_Comm comm, Particles<D>& P, const std::vector<int>& destination) {
+MigrationReport migrate(MPI_Comm comm, Particles<D>& P, const std::vector<int>& destination) {
   int rank;
   CALDERA_MPI(MPI_Comm_rank(comm, &rank));
   std::map<int, std::vector<std::size_t>> leaving;
@@ -19,16 +26,20 @@ std::size_t migrate(MPI_Comm comm, Particles<D>& P, const std::vector<int>& dest
       keep[p] = 0;
     }
   std::map<int, std::vector<double>> outgoing;
-  std::size_t sent = 0;
+  MigrationReport report;
   for (const auto& [r, which] : leaving) {
     P.pack(which, outgoing[r]);
-    sent += which.size();
+    report.sent += which.size();
   }
   const auto incoming = sparseExchange(comm, outgoing, 7201);
-  if (sent) P.compact(keep);
+  if (report.sent) P.compact(keep);
   const int perParticle = P.doublesPerParticle();
   for (const auto& [r, data] : incoming) P.append(data.data(), data.size() / perParticle);
-  return sent;
+  for (const auto& [r, which] : leaving) report.peers.push_back(r);
+  for (const auto& [r, data] : incoming)
+    if (!leaving.count(r)) report.peers.push_back(r);
+  std::sort(report.peers.begin(), report.peers.end());
+  return report;
 }
 
 }  // namespace caldera

@@ -75,10 +75,7 @@ Simulation<D>::Simulation(MPI_Comm comm, const Scene& scene)
     for (std::size_t p = 0; p < P_.size(); ++p) F[p].setIdentity();
   }
 
-  // Initial partition: the space-filling curve over the blocks holding particles, weighted by count.
-  partition_ = Partition::spaceFillingCurve(blockWeights(), size_);
-  distribute();
-  if (scene.partitioner == "metis") rebalance();
+  partitionAndDistribute();
   sortParticles();
   activateGrid();
 
@@ -96,7 +93,7 @@ int Simulation<D>::ownerOf(const Vec<D>& x) const {
 }
 
 template <int D>
-void Simulation<D>::distribute() {
+std::vector<int> Simulation<D>::distribute() {
   auto t = timers_.scope(Stage::Migration);
   Vec<D>* x = P_.template as<Vec<D>>(P_.x);
   // The walls keep particles inside; should one get past them, it is held at the last position
@@ -111,7 +108,18 @@ void Simulation<D>::distribute() {
     }
     destination[p] = ownerOf(x[p]);
   }
-  migrated_ += migrate(comm_, P_, destination);
+  const MigrationReport m = migrate(comm_, P_, destination);
+  migrated_ += m.sent;
+  return m.peers;
+}
+
+template <int D>
+void Simulation<D>::partitionAndDistribute() {
+  // The curve over the blocks the particles are in where they were read or seeded; once each block
+  // is on one rank, the scene's partitioner from the exact counts (as any later rebalance).
+  partition_ = Partition::spaceFillingCurve(comm_, blockWeights());
+  distribute();
+  rebalance();
 }
 
 template <int D>
@@ -119,7 +127,7 @@ std::vector<std::pair<BlockKey, double>> Simulation<D>::blockWeights() const {
   std::unordered_map<BlockKey, double> weight;
   const Vec<D>* x = P_.template as<Vec<D>>(P_.x);
   for (std::size_t p = 0; p < P_.size(); ++p) weight[grid_.blockOf(grid_.baseNode(x[p], kernelWidth()))] += 1;
-  return Partition::gather(comm_, {weight.begin(), weight.end()});
+  return {weight.begin(), weight.end()};
 }
 
 template <int D>
@@ -128,10 +136,11 @@ RebalanceReport Simulation<D>::rebalance() {
   const auto blocks = blockWeights();
   const int face = std::max(1, grid_.nodesPerBlock() / lattice_.B);
   RebalanceReport r;
-  r.imbalance_before = partitionQuality<D>(blocks, partition_, size_, face).imbalance;
-  partition_ = scene_.partitioner == "metis" ? metisPartition<D>(comm_, blocks, size_, partition_, face)
-                                             : Partition::spaceFillingCurve(blocks, size_);
-  const PartitionQuality q = partitionQuality<D>(blocks, partition_, size_, face);
+  r.imbalance_before = partitionQuality<D>(comm_, blocks, partition_, face).imbalance;
+  Partition next = Partition::spaceFillingCurve(comm_, blocks);
+  if (scene_.partitioner == "metis") next.assign(metisOwners<D>(comm_, Partition::gather(comm_, blocks), partition_, face));
+  partition_ = std::move(next);
+  const PartitionQuality q = partitionQuality<D>(comm_, blocks, partition_, face);
   r.imbalance_after = q.imbalance;
   r.edge_cut = q.edge_cut;
   const std::size_t before = migrated_;
@@ -148,19 +157,16 @@ RebalanceReport Simulation<D>::rebalance() {
 
 template <int D>
 void Simulation<D>::maybeRebalance() {
-  constexpr int kCheckEvery = 20;  // steps between checks of the measured cost
+  constexpr int kCheckEvery = 20;  // steps between checks of the cost
   if (size_ == 1 || step_ % kCheckEvery != 0) return;
-  double cost = 0;
-  for (Stage s : {Stage::P2G, Stage::Grid, Stage::Heat, Stage::G2P, Stage::Stress, Stage::Plasticity})
-    cost += timers_.seconds(s);
-  double mine = cost - costAtLastCheck_, worst = 0, sum = 0;
-  costAtLastCheck_ = cost;
+  // The partition's own cost model (particles and blocks per rank), not measured times: the
+  // decision, and with it the order of every sum, is the same in every run of the scene.
+  double mine = 0, worst = 0, sum = 0;
+  for (const auto& b : blockWeights()) mine += blockCost(b.second);
   CALDERA_MPI(MPI_Allreduce(&mine, &worst, 1, MPI_DOUBLE, MPI_MAX, comm_));
   CALDERA_MPI(MPI_Allreduce(&mine, &sum, 1, MPI_DOUBLE, MPI_SUM, comm_));
-  const double measured = sum > 0 ? worst / (sum / size_) : 1;
-  if (measured <= scene_.rebalance_threshold) return;
+  if (sum <= 0 || worst / (sum / size_) <= scene_.rebalance_threshold) return;
   rebalance();
-  lastRebalance_.measured_imbalance = measured;
 }
 
 template <int D>
@@ -243,7 +249,7 @@ void Simulation<D>::step(double dt) {
   ++step_;
   particleSteps_ += static_cast<long>(P_.size());
   if (mechanics_) {
-    distribute();
+    migrationPeers_ = distribute();
     maybeRebalance();
     updateStress();
   }
@@ -432,9 +438,7 @@ void Simulation<D>::restore(const std::string& path) {
   step_ = c.state.step;
   lastDt_ = c.state.dt;
   frame_ = c.state.frame;
-  partition_ = Partition::spaceFillingCurve(blockWeights(), size_);
-  distribute();
-  if (scene_.partitioner == "metis") rebalance();
+  partitionAndDistribute();
   activateGrid();
   if (heat_) heat_ = std::make_unique<HeatConduction<D>>(comm_, scene_, P_, temperature_);
   if (mechanics_) {  // stress and wave speed are part of the state: nothing is recomputed

@@ -38,8 +38,7 @@ struct PlasticityReport {
 
 // What a repartition did (global values).
 struct RebalanceReport {
-  double imbalance_before = 1, imbalance_after = 1;  // max/mean particle weight at block granularity
-  double measured_imbalance = 1;                     // max/mean measured step cost that triggered it
+  double imbalance_before = 1, imbalance_after = 1;  // max/mean rank cost (blockCost: particles + blocks)
   double edge_cut = 0;                               // halo nodes cut by the new partition
   Index moved = 0;                                   // particles that changed rank
   double seconds = 0;                                // partition + migration
@@ -86,6 +85,10 @@ class Simulation {
   double plasticHeat() const { return plasticHeat_; }
   bool hasHeat() const { return static_cast<bool>(heat_); }
   std::size_t particlesMigrated() const { return migrated_; }
+  // Ranks this rank sent particles to or received particles from in the last step's migration (not
+  // counting a rebalance, which may move blocks anywhere).
+  const std::vector<int>& migrationPeers() const { return migrationPeers_; }
+  const Partition& partition() const { return partition_; }
   // Particles that reached the domain edge and were held back (local count).
   std::size_t particlesEscaped() const { return escaped_; }
   // The stage summary table (rank 0 prints it).
@@ -94,9 +97,10 @@ class Simulation {
  private:
   int kernelWidth() const { return static_cast<int>(scene_.kernel) + 1; }
   int ownerOf(const Vec<D>& x) const;
-  void distribute();          // migrate every particle to the owner of its base block
-  std::vector<std::pair<BlockKey, double>> blockWeights() const;  // all ranks' blocks with particle counts
-  void maybeRebalance();      // repartition when the measured step cost is too uneven
+  std::vector<int> distribute();  // migrate every particle to the owner of its base block; the peers
+  void partitionAndDistribute();  // the first partition of particles that are anywhere
+  std::vector<std::pair<BlockKey, double>> blockWeights() const;  // this rank's blocks, particle counts
+  void maybeRebalance();          // repartition when the cost model is too uneven
   void activateGrid();
   void sortParticles();
   void updateStress();        // elastic stress, or return mapping for sand; the wave speed
@@ -138,9 +142,9 @@ class Simulation {
   int frame_ = 0;         // last completed frame
   double lastDt_ = 0;
   std::size_t migrated_ = 0, escaped_ = 0;
+  std::vector<int> migrationPeers_;
   RebalanceReport lastRebalance_;
   int rebalances_ = 0;
-  double costAtLastCheck_ = 0;
   long particleSteps_ = 0;  // local particles summed over steps
 };
 

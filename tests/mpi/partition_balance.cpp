@@ -6,13 +6,19 @@
 //     imbalance_after <= 1.05 (max/mean block weight); the edge cut of METIS and of the
 //     space-filling-curve split of the same blocks are printed and METIS <= 1.05 x SFC; the ids
 //     are exactly 0..N-1 after it; total mass unchanged to 1e-12 (a plain sum in another order); the report's edge cut equals
-//     partitionQuality() of an independent metisPartition() of the same blocks.
+//     partitionQuality() of an independent metisOwners() of the same blocks. The distributed
+//     partitionQuality() agrees with a count made here from the gathered blocks.
 //   - RebalanceInTheMiddleChangesNothingPhysical: the sand thrown down at 3 m/s (so that blocks are
 //     vacated and new ones activated), 200 steps straight against 200 steps with rebalance() after
 //     step 100 (moved > 0, so the partition really changed), on the same dt sequence. After
 //     each: ids exactly 0..N-1; at the end every particle's mass equal exactly (the total to 1e-12:
 //     totals() is a plain sum, taken in another order), momentum to 1e-12 relative,
 //     positions to 1e-12 relative and velocities to 1e-12 of the speed scale, after sorting by id.
+//   - SameSceneTwiceIsBitwise: the sand thrown down at 3 m/s with rebalance_threshold 1.02, so that
+//     the automatic check (every 20 steps) repartitions during the run; 200 steps at the CFL dt,
+//     twice. Both runs rebalanced (more than the constructor's METIS call), equally often, and every
+//     particle's position, velocity and mass, sorted by id, is bitwise equal (issue 10: the
+//     decision came from wall-clock times before, so two runs differed).
 #include "core/error.hpp"
 #include "scene/scene.hpp"
 #include "parallel/metis_partition.hpp"
@@ -47,7 +53,7 @@ int sizeOf(MPI_Comm comm) {
 
 // The shipped sand pile with the test's parallel/output settings; `bodyVelocity` (YAML vector or
 // empty) is inserted into the body.
-Scene sandPile(const std::string& partitioner, const std::string& bodyVelocity = "") {
+Scene sandPile(const std::string& partitioner, const std::string& bodyVelocity = "", double threshold = 1e9) {
   const std::string path = std::string(CALDERA_SOURCE_DIR) + "/configs/scenes/sand-pile-2d.yaml";
   std::ifstream in(path);
   EXPECT_TRUE(in.good()) << path;
@@ -61,7 +67,7 @@ Scene sandPile(const std::string& partitioner, const std::string& bodyVelocity =
     }
     os << line << "\n";
   }
-  os << "parallel: {partitioner: " << partitioner << ", rebalance_threshold: 1.0e9}\n"
+  os << "parallel: {partitioner: " << partitioner << ", rebalance_threshold: " << threshold << "}\n"
      << "output: {write: false}\n";
   return parseScene(os.str(), "sand-pile-2d-test");
 }
@@ -114,14 +120,42 @@ bool idsExact(Simulation<2>& sim, MPI_Comm comm, Index n) {
   return ok != 0;
 }
 
-// The (block, particle count) list the Simulation partitions: blocks of the particles' base nodes.
-std::vector<std::pair<BlockKey, double>> blockWeights(Simulation<2>& sim, MPI_Comm comm) {
+// This rank's part of the (block, particle count) list the Simulation partitions: the blocks of
+// its particles' base nodes.
+std::vector<std::pair<BlockKey, double>> localBlocks(Simulation<2>& sim) {
   const int width = static_cast<int>(sim.scene().kernel) + 1;
   const auto& P = sim.particles();
   const Vec<2>* x = P.as<Vec<2>>(P.x);
   std::unordered_map<BlockKey, double> w;
   for (std::size_t p = 0; p < P.size(); ++p) w[sim.grid().blockOf(sim.grid().baseNode(x[p], width))] += 1;
-  return Partition::gather(comm, {w.begin(), w.end()});
+  return {w.begin(), w.end()};
+}
+
+// Imbalance and edge cut counted directly from the gathered blocks (the reference for the
+// distributed partitionQuality).
+PartitionQuality countedQuality(const std::vector<std::pair<BlockKey, double>>& blocks, const Partition& partition,
+                                int ranks, int face) {
+  std::vector<double> load(ranks, 0);
+  std::unordered_map<BlockKey, int> owner;
+  for (const auto& b : blocks) {
+    owner[b.first] = partition.owner(b.first);
+    load[owner[b.first]] += blockCost(b.second);
+  }
+  PartitionQuality q;
+  double total = 0;
+  for (double l : load) total += l;
+  q.imbalance = *std::max_element(load.begin(), load.end()) / (total / ranks);
+  for (const auto& b : blocks) {
+    const IVec<2> c = BlockLattice<2>::coords(b.first);
+    for (int a = 0; a < 2; ++a) {
+      IVec<2> n = c;
+      n[a] += 1;
+      auto it = owner.find(BlockLattice<2>::key(n));
+      if (it != owner.end() && it->second != owner[b.first]) q.edge_cut += face;
+    }
+  }
+  q.blocks = static_cast<Index>(blocks.size());
+  return q;
 }
 
 TEST(PartitionBalance, SandPileIsBalancedAndCutsLessThanTheCurve) {
@@ -137,13 +171,22 @@ TEST(PartitionBalance, SandPileIsBalancedAndCutsLessThanTheCurve) {
   // The sand is on the floor by now: its vertical momentum is far from that of free fall.
   EXPECT_GT(t1.momentum[1], 0.5 * t1.mass * (-2.0 - 9.81 * sim.time()));
 
-  const auto blocks = blockWeights(sim, comm);
+  const auto local = localBlocks(sim);
+  const auto blocks = Partition::gather(comm, local);
   const RebalanceReport r = sim.rebalance();
   const int face = sim.grid().nodesPerBlock() / sim.grid().lattice().B;
-  const Partition sfc = Partition::spaceFillingCurve(blocks, 2);
-  const PartitionQuality qs = partitionQuality<2>(blocks, sfc, 2, face);
-  const Partition metis = metisPartition<2>(comm, blocks, 2, sfc, face);
-  const PartitionQuality qm = partitionQuality<2>(blocks, metis, 2, face);
+  const Partition sfc = Partition::spaceFillingCurve(comm, local);
+  const PartitionQuality qs = partitionQuality<2>(comm, local, sfc, face);
+  Partition metis = sfc;
+  metis.assign(metisOwners<2>(comm, blocks, sfc, face));
+  const PartitionQuality qm = partitionQuality<2>(comm, local, metis, face);
+  for (const Partition* p : std::vector<const Partition*>{&sfc, &metis}) {
+    const PartitionQuality distributed = partitionQuality<2>(comm, local, *p, face);
+    const PartitionQuality counted = countedQuality(blocks, *p, 2, face);
+    EXPECT_DOUBLE_EQ(distributed.imbalance, counted.imbalance);
+    EXPECT_EQ(distributed.edge_cut, counted.edge_cut);
+    EXPECT_EQ(distributed.blocks, counted.blocks);
+  }
   if (rankOf(comm) == 0)
     std::printf("sand pile, %lld particles, %lld blocks, after %ld steps (t = %.3f s):\n"
                 "  constructor SFC->METIS: imbalance %.4f -> %.4f, moved %lld, %.2e s\n"
@@ -232,6 +275,34 @@ TEST(PartitionBalance, RebalanceInTheMiddleChangesNothingPhysical) {
               a.particles.size());
   EXPECT_LE(dxRel, 1e-12);
   EXPECT_LE(dvRel, 1e-12);
+}
+
+TEST(PartitionBalance, SameSceneTwiceIsBitwise) {
+  MPI_Comm comm = PETSC_COMM_WORLD;
+  ASSERT_EQ(sizeOf(comm), 2) << "run on 2 ranks";
+  const Scene scene = sandPile("metis", "[0, -3]", 1.02);
+  const int steps = 200;
+  std::vector<std::vector<Record>> runs;
+  std::vector<int> rebalances;
+  for (int run = 0; run < 2; ++run) {
+    Simulation<2> sim(comm, scene);
+    for (int s = 0; s < steps; ++s) sim.step(sim.stableTimeStep());
+    rebalances.push_back(sim.rebalances());
+    runs.push_back(gatherById(sim, comm));
+  }
+  EXPECT_GT(rebalances[0], 1) << "no automatic rebalance: the test does not test the decision";
+  EXPECT_EQ(rebalances[0], rebalances[1]);
+  if (rankOf(comm) != 0) return;
+  std::printf("two runs of %d steps: %d and %d repartitions (incl. the constructor's)\n", steps, rebalances[0],
+              rebalances[1]);
+  ASSERT_EQ(runs[0].size(), runs[1].size());
+  long differ = 0;
+  for (std::size_t k = 0; k < runs[0].size(); ++k) {
+    const Record &p = runs[0][k], &q = runs[1][k];
+    ASSERT_EQ(p.id, q.id);
+    differ += p.x[0] != q.x[0] || p.x[1] != q.x[1] || p.v[0] != q.v[0] || p.v[1] != q.v[1] || p.m != q.m;
+  }
+  EXPECT_EQ(differ, 0) << "particles whose state differs between two identical runs";
 }
 
 }  // namespace
