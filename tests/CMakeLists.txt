@@ -3,6 +3,8 @@
 #   physics/   1 rank, label physics     (analytic and validation cases)
 #   mpi/       2 ranks, label mpi        (1-rank vs 2-rank agreement inside one run)
 #   stability/ 1 and 2 ranks, label stability
+#   scale/     8 and 16 ranks (oversubscribed), label scale (agreement with 1 rank, restarts across
+#              rank counts, neighbour-only communication)
 find_package(GTest REQUIRED)
 add_library(caldera_test_main STATIC test_main.cpp)
 target_link_libraries(caldera_test_main PUBLIC caldera_lib GTest::gtest)
@@ -36,6 +38,7 @@ caldera_add_tests(unit unit 1 120)
 caldera_add_tests(physics physics 1 600)
 caldera_add_tests(mpi mpi 2 300)
 caldera_add_tests(stability stability "1;2" 600)
+caldera_add_tests(scale scale "8;16" 300)
 
 # Scripted tests (shell): malformed scenes, kill during checkpoint, SIGTERM.
 file(GLOB scripts CONFIGURE_DEPENDS scripted/*.sh)
