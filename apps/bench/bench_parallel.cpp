@@ -1,11 +1,11 @@
 // Parallel costs of a 3D sand scene (a block of sand thrown onto a sticky floor; mechanics, gravity,
-// plasticity; METIS partitioner): partition (METIS and SFC) and migration per rebalance, the halo
-// per rank, checkpoint write/read bandwidth, and the step timing for strong scaling.
-// Run it on 1 and 2 ranks and compare (docs/scaling.md):
-//   mpirun -n 1 build/bench_parallel
-//   mpirun -n 2 build/bench_parallel
+// plasticity): partition (the distributed curve split and METIS on rank 0: time and bytes held
+// per rank) and migration per rebalance, the halo per rank, checkpoint write/read bandwidth, and
+// the step timing for strong scaling. Run it on 1, 2, 4, ... ranks and compare (docs/scaling.md):
+//   mpirun -n 1 build/apps/bench_parallel
+//   mpirun -n 2 build/apps/bench_parallel
 // Options: -dx <m> (0.01: 64000 particles), -steps <n> (30), -dir <path> (checkpoint directory,
-// default the system temp dir), -block_size <B> (4).
+// default the system temp dir), -block_size <B> (4), -partitioner <sfc|metis> (sfc).
 #include "io/checkpoint.hpp"
 #include "scene/scene.hpp"
 #include "parallel/metis_partition.hpp"
@@ -27,7 +27,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string sceneText(double dx, int B) {
+std::string sceneText(double dx, int B, const std::string& partitioner) {
   std::ostringstream os;
   os.precision(17);
   os << "dimension: 3\n"
@@ -44,7 +44,7 @@ std::string sceneText(double dx, int B) {
      << "boundaries:\n"
      << "  default: {type: separating, friction: 0.5}\n"
      << "  y_lower: {type: sticky}\n"
-     << "parallel: {partitioner: metis, rebalance_threshold: 1.0e9}\n"
+     << "parallel: {partitioner: " << partitioner << ", rebalance_threshold: 1.0e9}\n"
      << "output: {write: false}\n";
   return os.str();
 }
@@ -72,8 +72,15 @@ int bench(MPI_Comm comm) {
   PetscOptionsGetInt(nullptr, nullptr, "-steps", &steps, nullptr);
   PetscOptionsGetInt(nullptr, nullptr, "-block_size", &B, nullptr);
   PetscOptionsGetString(nullptr, nullptr, "-dir", dirBuf, sizeof dirBuf, &haveDir);
+  char partitionerBuf[16] = "sfc";
+  PetscOptionsGetString(nullptr, nullptr, "-partitioner", partitionerBuf, sizeof partitionerBuf, nullptr);
+  const std::string partitioner = partitionerBuf;
+  if (partitioner != "sfc" && partitioner != "metis") {
+    if (rank == 0) std::fprintf(stderr, "bench_parallel: -partitioner %s (allowed: sfc, metis)\n", partitionerBuf);
+    return 2;
+  }
   const std::string dir = haveDir ? std::string(dirBuf) : fs::temp_directory_path().string();
-  const Scene scene = parseScene(sceneText(dx, static_cast<int>(B)), "bench-parallel-3d");
+  const Scene scene = parseScene(sceneText(dx, static_cast<int>(B), partitioner), "bench-parallel-3d");
   auto say = [&](const char* fmt, auto... args) {
     if (rank == 0) std::printf(fmt, args...);
   };
@@ -83,10 +90,10 @@ int bench(MPI_Comm comm) {
   Simulation<3> sim(comm, scene);
   const double setup = maxOver(comm, MPI_Wtime() - t0);
   const Index particles = sim.totals().particles;
-  say("bench_parallel: 3D sand, %lld particles, dx %g, B %d, %d rank(s); setup %.3f s\n",
-      static_cast<long long>(particles), dx, static_cast<int>(B), size, setup);
+  say("bench_parallel: 3D sand, %lld particles, dx %g, B %d, %d rank(s), %s; setup %.3f s\n",
+      static_cast<long long>(particles), dx, static_cast<int>(B), size, partitioner.c_str(), setup);
   const RebalanceReport first = sim.lastRebalance();
-  say("initial repartition SFC -> METIS (in the constructor): imbalance %.4f -> %.4f, edge cut %.0f, "
+  say("initial repartition (in the constructor): imbalance %.4f -> %.4f, edge cut %.0f, "
       "moved %lld particles, %.4f s\n",
       first.imbalance_before, first.imbalance_after, first.edge_cut, static_cast<long long>(first.moved),
       first.seconds);
@@ -115,31 +122,44 @@ int bench(MPI_Comm comm) {
       owned, blocksTotal, g.nodesPerBlock(), ghosts, maxOwned, maxGhosts, neighbours, owned > 0 ? ghosts / owned : 0,
       2.0 * 4 * 8 * maxGhosts, 4);
 
-  // Partition cost on the current blocks.
+  // Partition cost on the current blocks: time (max over ranks, median of 5) and the bytes rank 0
+  // holds for it: the Partition itself, and while partitioning the bisection's 4 arrays of P-1
+  // (curve) or the gathered block list, 16 bytes per block on every rank (METIS).
   const int width = static_cast<int>(scene.kernel) + 1;
   const caldera::Vec<3>* x = sim.particles().as<caldera::Vec<3>>(sim.particles().x);
-  MPI_Barrier(comm);
-  t0 = MPI_Wtime();
   std::unordered_map<BlockKey, double> w;
   for (std::size_t p = 0; p < sim.particles().size(); ++p) w[g.blockOf(g.baseNode(x[p], width))] += 1;
-  const auto blocks = Partition::gather(comm, {w.begin(), w.end()});
-  const double gatherSeconds = maxOver(comm, MPI_Wtime() - t0);
+  const std::vector<std::pair<BlockKey, double>> local(w.begin(), w.end());
   const int face = g.nodesPerBlock() / g.lattice().B;
   const int reps = 5;
-  t0 = MPI_Wtime();
-  Partition sfc;
-  for (int r = 0; r < reps; ++r) sfc = Partition::spaceFillingCurve(blocks, size);
-  const double sfcSeconds = maxOver(comm, (MPI_Wtime() - t0) / reps);
-  MPI_Barrier(comm);
-  t0 = MPI_Wtime();
-  Partition metis;
-  for (int r = 0; r < reps; ++r) metis = metisPartition<3>(comm, blocks, size, sfc, face);
-  const double metisSeconds = maxOver(comm, (MPI_Wtime() - t0) / reps);
-  const PartitionQuality qs = partitionQuality<3>(blocks, sfc, size, face);
-  const PartitionQuality qm = partitionQuality<3>(blocks, metis, size, face);
-  say("partition of %zu blocks: gather %.2e s; SFC %.2e s (imbalance %.4f, edge cut %.0f); "
-      "METIS %.2e s incl. broadcast (imbalance %.4f, edge cut %.0f)\n",
-      blocks.size(), gatherSeconds, sfcSeconds, qs.imbalance, qs.edge_cut, metisSeconds, qm.imbalance, qm.edge_cut);
+  auto median = [&](auto&& f) {
+    std::vector<double> t(reps);
+    for (double& s : t) {
+      MPI_Barrier(comm);
+      const double start = MPI_Wtime();
+      f();
+      s = maxOver(comm, MPI_Wtime() - start);
+    }
+    std::sort(t.begin(), t.end());
+    return t[reps / 2];
+  };
+  Partition sfc, metis;
+  std::size_t gathered = 0;
+  const double sfcSeconds = median([&] { sfc = Partition::spaceFillingCurve(comm, local); });
+  const double metisSeconds = median([&] {
+    const auto blocks = Partition::gather(comm, local);
+    gathered = blocks.size() * (sizeof(BlockKey) + sizeof(double));
+    metis = sfc;
+    metis.assign(metisOwners<3>(comm, blocks, sfc, face));
+  });
+  const PartitionQuality qs = partitionQuality<3>(comm, local, sfc, face);
+  const PartitionQuality qm = partitionQuality<3>(comm, local, metis, face);
+  const std::size_t bisection = 4 * sizeof(double) * static_cast<std::size_t>(size - 1);
+  say("partition of %lld blocks on %d rank(s): SFC (distributed) %.2e s, imbalance %.4f, edge cut %.0f, "
+      "bytes on rank 0 %zu (+%zu while partitioning); METIS (gather, rank 0, broadcast) %.2e s, imbalance %.4f, "
+      "edge cut %.0f, bytes on rank 0 %zu (+%zu gathered list)\n",
+      static_cast<long long>(qs.blocks), size, sfcSeconds, qs.imbalance, qs.edge_cut, sfc.bytes(), bisection,
+      metisSeconds, qm.imbalance, qm.edge_cut, metis.bytes(), gathered);
   const RebalanceReport r = sim.rebalance();
   say("rebalance() after %ld steps: imbalance %.4f -> %.4f, edge cut %.0f, moved %lld particles, %.4f s\n",
       sim.steps(), r.imbalance_before, r.imbalance_after, r.edge_cut, static_cast<long long>(r.moved), r.seconds);

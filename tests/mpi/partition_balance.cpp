@@ -7,7 +7,8 @@
 //     space-filling-curve split of the same blocks are printed and METIS <= 1.05 x SFC; the ids
 //     are exactly 0..N-1 after it; total mass unchanged to 1e-12 (a plain sum in another order); the report's edge cut equals
 //     partitionQuality() of an independent metisOwners() of the same blocks. The distributed
-//     partitionQuality() agrees with a count made here from the gathered blocks.
+//     partitionQuality() agrees with a count made here from the gathered blocks, and the
+//     distributed curve split has the cuts of a serial split of the gathered blocks.
 //   - RebalanceInTheMiddleChangesNothingPhysical: the sand thrown down at 3 m/s (so that blocks are
 //     vacated and new ones activated), 200 steps straight against 200 steps with rebalance() after
 //     step 100 (moved > 0, so the partition really changed), on the same dt sequence. After
@@ -131,6 +132,20 @@ std::vector<std::pair<BlockKey, double>> localBlocks(Simulation<2>& sim) {
   return {w.begin(), w.end()};
 }
 
+// The curve split of the gathered blocks, serially: cut r follows the block whose running cost
+// reaches r/ranks of the total.
+std::vector<BlockKey> serialCuts(const std::vector<std::pair<BlockKey, double>>& blocks, int ranks) {
+  double total = 0, running = 0;
+  for (const auto& b : blocks) total += blockCost(b.second);
+  std::vector<BlockKey> cuts;
+  for (const auto& b : blocks) {
+    running += blockCost(b.second);
+    while (static_cast<int>(cuts.size()) < ranks - 1 && running >= total * (cuts.size() + 1) / ranks)
+      cuts.push_back(b.first + 1);
+  }
+  return cuts;
+}
+
 // Imbalance and edge cut counted directly from the gathered blocks (the reference for the
 // distributed partitionQuality).
 PartitionQuality countedQuality(const std::vector<std::pair<BlockKey, double>>& blocks, const Partition& partition,
@@ -177,6 +192,7 @@ TEST(PartitionBalance, SandPileIsBalancedAndCutsLessThanTheCurve) {
   const int face = sim.grid().nodesPerBlock() / sim.grid().lattice().B;
   const Partition sfc = Partition::spaceFillingCurve(comm, local);
   const PartitionQuality qs = partitionQuality<2>(comm, local, sfc, face);
+  EXPECT_EQ(sfc.cuts(), serialCuts(blocks, 2));
   Partition metis = sfc;
   metis.assign(metisOwners<2>(comm, blocks, sfc, face));
   const PartitionQuality qm = partitionQuality<2>(comm, local, metis, face);
