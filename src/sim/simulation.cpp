@@ -119,7 +119,7 @@ void Simulation<D>::partitionAndDistribute() {
   // is on one rank, the scene's partitioner from the exact counts (as any later rebalance).
   partition_ = Partition::spaceFillingCurve(comm_, blockWeights());
   distribute();
-  rebalance();
+  if (size_ > 1) rebalance();
 }
 
 template <int D>
