@@ -17,6 +17,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <fstream>
 #include <iomanip>
 #include <iostream>
 
@@ -90,17 +91,27 @@ int main(int argc, char** argv) {
   argv[2] = argv[0];
   int petscArgc = argc - 2;
   char** petscArgv = argv + 2;
-  PetscPushErrorHandler(quietPetscErrors, nullptr);
-  if (PetscInitialize(&petscArgc, &petscArgv, nullptr, nullptr)) {
-    int rank = 0, initialized = 0;
-    MPI_Initialized(&initialized);
-    if (initialized) MPI_Comm_rank(MPI_COMM_WORLD, &rank);
-    if (rank == 0) std::cerr << "caldera: error: PETSc options: " << lastPetscError() << "\n";
-    if (initialized) MPI_Finalize();
+  MPI_Init(&argc, &argv);
+  int rank = 0;
+  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+  // PETSc reads an -options_file on rank 0 alone and fails there, leaving the other ranks waiting
+  // for it: a missing one is caught here, on every rank alike.
+  std::string missing;
+  for (int k = 1; rank == 0 && k + 1 < petscArgc; ++k)
+    if (!std::strcmp(petscArgv[k], "-options_file") && !std::ifstream(petscArgv[k + 1])) missing = petscArgv[k + 1];
+  int bad = missing.empty() ? 0 : 1;
+  MPI_Bcast(&bad, 1, MPI_INT, 0, MPI_COMM_WORLD);
+  if (bad) {
+    if (rank == 0) std::cerr << "caldera: error: -options_file " << missing << ": cannot open it\n";
+    MPI_Finalize();
     return kExitBadInput;
   }
-  int rank;
-  MPI_Comm_rank(PETSC_COMM_WORLD, &rank);
+  PetscPushErrorHandler(quietPetscErrors, nullptr);
+  if (PetscInitialize(&petscArgc, &petscArgv, nullptr, nullptr)) {
+    if (rank == 0) std::cerr << "caldera: error: PETSc options: " << lastPetscError() << "\n";
+    MPI_Finalize();
+    return kExitBadInput;
+  }
   int code = kExitOk;
   try {
     const Scene scene = loadScene(path);  // every rank validates; nothing is written on error
@@ -125,5 +136,6 @@ int main(int argc, char** argv) {
     code = kExitFailure;
   }
   PetscCall(PetscFinalize());
+  MPI_Finalize();  // initialised above, so PETSc leaves it to us
   return code;
 }

@@ -46,7 +46,7 @@ run 1 2 "banana" -heat_ksp_rtol banana
 # On 2 ranks (one message, no MPI_ABORT): a bad type, a missing options file, a misspelt option.
 for n in 1 2; do
   run $n 2 "Unable to find requested KSP type notakrylov" -heat_ksp_type notakrylov
-  run $n 2 "Unable to open options file $work/missing.opts" -options_file "$work/missing.opts"
+  run $n 2 "-options_file $work/missing.opts: cannot open it" -options_file "$work/missing.opts"
 done
 run 2 2 "-heat_pc_tpye" -heat_pc_tpye gamg
 # A report option PETSc reads inside the solve, misspelt: refused after the first step (frame 0

@@ -4,6 +4,8 @@
 # ranks, two ways:
 #  1. disk full: the output folder is a small tmpfs (needs root to mount; skipped with a notice
 #     otherwise); the elastic drop fills it after a few frames and a checkpoint.
+#     Then checkpoints only (no frames) on a tmpfs that holds one checkpoint but not a second
+#     beside it: the second write fails and the first checkpoint stays.
 #  2. file too large: `ulimit -f` below one frame's size (EFBIG; caldera ignores SIGXFSZ).
 # Every run has a timeout: a hang (a rank waiting in a collective) fails the test.
 # usage: bash write_failure.sh <caldera> <source-dir>
@@ -60,6 +62,16 @@ for n in 1 2; do
     scene "$c/out" > "$c/scene.yaml"
     expect_write_failure $n "$c" "$c/out"
     [ -e "$c/out/checkpoint.h5" ] || fail "no checkpoint was written before the disk filled"
+    check_intact "$c/out"
+    umount "$c/out"; mounted=
+
+    echo "=== disk full during a checkpoint, $n rank(s)"
+    c=$work/ckpt$n; mkdir -p "$c/out"
+    mount -t tmpfs -o size=1200k tmpfs "$c/out" && mounted=$c/out
+    scene "$c/out" | sed -e 's|checkpoint_every_frames: 2|write: false, checkpoint_every_frames: 2|' > "$c/scene.yaml"
+    expect_write_failure $n "$c" "$c/out"
+    grep -q "checkpoint.h5.tmp" "$c/err" || fail "expected the checkpoint write to fail"
+    [ "$(ls "$c/out")" = "checkpoint.h5" ] || fail "expected only the first checkpoint, got: $(ls "$c/out")"
     check_intact "$c/out"
     umount "$c/out"; mounted=
   else
