@@ -1,7 +1,13 @@
-// Grid update of the explicit step: v_i = (m v)_i / m_i + dt g, then the wall conditions.
+// Grid update of the explicit step: v_i = (m v)_i / m_i + dt g, then the wall conditions; and the
+// wall planes that particles are kept behind.
+//
+// A wall is the plane `boundaries.cells` cells inside its domain face. The nodes between the face
+// and the plane get the wall condition on the grid; a particle that ends a step beyond the plane is
+// put back on it, with the same condition on its velocity (docs/scene.md, boundaries).
 #pragma once
 #include "grid/block_grid.hpp"
 #include "scene/scene.hpp"
+
 
 namespace caldera {
 
@@ -20,6 +26,37 @@ inline void applyWall(const WallSpec& wall, const Vec<D>& n, Eigen::Ref<Vec<D>> 
     v *= vt > -wall.friction * vn ? 1 + wall.friction * vn / vt : 0.0;
   }
 }
+
+// The fluid side of the walls, per axis: [lower, upper]. A particle on either plane still has its
+// whole stencil inside the lattice for every cells >= 1 (the upper one keeps the 1e-3 dx margin the
+// floor() of the stencil base needs at the top for the cubic kernel).
+template <int D>
+struct WallPlanes {
+  Vec<D> lower, upper;
+
+  explicit WallPlanes(const Scene& scene) {
+    const int cells = scene.boundary_cells;
+    for (int a = 0; a < D; ++a) {
+      lower[a] = scene.lower[a] + cells * scene.dx;
+      upper[a] = scene.upper[a] - (cells + (cells == 1 ? 1e-3 : 0)) * scene.dx;
+    }
+  }
+
+  bool inside(const Vec<D>& x) const { return (x.array() >= lower.array()).all() && (x.array() <= upper.array()).all(); }
+
+  // Puts a particle beyond a plane back on it and applies that wall's condition to its velocity.
+  void hold(const Scene& scene, Vec<D>& x, Vec<D>& v) const {
+    for (int a = 0; a < D; ++a) {
+      if (x[a] < lower[a]) {
+        x[a] = lower[a];
+        applyWall<D>(scene.walls[2 * a], Vec<D>::Unit(a), v);
+      } else if (x[a] > upper[a]) {
+        x[a] = upper[a];
+        applyWall<D>(scene.walls[2 * a + 1], -Vec<D>::Unit(a), v);
+      }
+    }
+  }
+};
 
 template <int D>
 void updateGridVelocity(const BlockGrid<D>& grid, const Scene& scene, const Vec<D>& gravity, double dt,

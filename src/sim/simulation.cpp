@@ -75,6 +75,19 @@ Simulation<D>::Simulation(MPI_Comm comm, const Scene& scene)
     for (std::size_t p = 0; p < P_.size(); ++p) F[p].setIdentity();
   }
 
+  // A body reaching into a wall layer would be pushed out onto the wall plane at the first step.
+  const WallPlanes<D> planes(scene_);
+  long inLayers = 0;
+  for (std::size_t p = 0; p < P_.size(); ++p) inLayers += !planes.inside(P_.template as<Vec<D>>(P_.x)[p]);
+  CALDERA_MPI(MPI_Allreduce(MPI_IN_PLACE, &inLayers, 1, MPI_LONG, MPI_SUM, comm));
+  if (inLayers > 0) {
+    std::ostringstream os;
+    os << scene.file << ": bodies: " << inLayers << " particles lie inside the wall layers (boundaries.cells = "
+       << scene.boundary_cells << " cells of " << scene.dx << " m); particles must start in";
+    for (int a = 0; a < D; ++a) os << (a ? " x " : " ") << "[" << planes.lower[a] << ", " << planes.upper[a] << "]";
+    throw InputError(os.str());
+  }
+
   // Initial partition: the space-filling curve over the blocks holding particles, weighted by count.
   partition_ = Partition::spaceFillingCurve(blockWeights(), size_);
   distribute();
@@ -99,16 +112,16 @@ template <int D>
 void Simulation<D>::distribute() {
   auto t = timers_.scope(Stage::Migration);
   Vec<D>* x = P_.template as<Vec<D>>(P_.x);
-  // The walls keep particles inside; should one get past them, it is held at the last position
-  // its stencil fits in (and counted: the stability suite asserts that this never happens).
+  Vec<D>* v = P_.template as<Vec<D>>(P_.v);
+  // Particles stay on the fluid side of the wall planes. One that got through the whole wall layer,
+  // to within a cell of the domain face, is counted: the stability suite asserts this never happens.
+  const WallPlanes<D> planes(scene_);
   const Vec<D> lo = lattice_.lower.array() + lattice_.dx;
   const Vec<D> hi = toVec<D>(scene_.upper).array() - 1.001 * lattice_.dx;
   std::vector<int> destination(P_.size());
   for (std::size_t p = 0; p < P_.size(); ++p) {
-    if ((x[p].array() < lo.array()).any() || (x[p].array() > hi.array()).any()) {
-      x[p] = x[p].cwiseMax(lo).cwiseMin(hi);
-      ++escaped_;
-    }
+    if ((x[p].array() < lo.array()).any() || (x[p].array() > hi.array()).any()) ++escaped_;
+    planes.hold(scene_, x[p], v[p]);
     destination[p] = ownerOf(x[p]);
   }
   migrated_ += migrate(comm_, P_, destination);

@@ -1,8 +1,10 @@
 // Stability suite: whole simulations of hard cases, run on 1 and 2 ranks (label `stability`).
 // Every case asserts, at regular checkpoints and at the end of the run:
 //   - no NaN or Inf in any particle field (every field the scene allocates, on every rank);
-//   - no particle outside the domain, and particlesEscaped() summed over ranks == 0 (the clamp at
-//     one cell from the walls never had to hold a particle back);
+//   - no particle outside the domain, and particlesEscaped() summed over ranks == 0 (no particle
+//     got through a wall layer to within one cell of the domain face);
+//   - after every step, no particle inside a wall layer: every particle is on the fluid side of the
+//     wall planes, boundaries.cells cells in from each face (docs/scene.md, boundaries);
 //   - no NumericalError (a non-finite velocity / wave speed, a heat KSP solve that failed);
 //   - energy: in dissipative scenes the total energy E = kinetic + potential + elastic (+ thermal)
 //     never exceeds E_0 (1 + rel) + abs, with rel and abs stated per case. Potential energy is
@@ -106,6 +108,23 @@ template <int D> std::string str(const Vec<D>& v) {
   return os.str();
 }
 
+// Particles inside a wall layer (global count): beyond a wall plane, boundaries.cells cells in
+// from a domain face.
+template <int D>
+long insideWallLayers(const Simulation<D>& sim) {
+  const auto& P = sim.particles();
+  const Vec<D>* x = P.template as<Vec<D>>(P.x);
+  const Scene& s = sim.scene();
+  long in = 0;
+  for (std::size_t p = 0; p < P.size(); ++p)
+    for (int a = 0; a < D; ++a)
+      if (x[p][a] < s.lower[a] + s.boundary_cells * s.dx || x[p][a] > s.upper[a] - s.boundary_cells * s.dx) {
+        ++in;
+        break;
+      }
+  return globalSum(in);
+}
+
 // The checks of one moment of the run; false when one failed (identically on every rank).
 template <int D>
 bool checkNow(const Simulation<D>& sim, const Limits& lim, Outcome& o, const char* name) {
@@ -156,6 +175,13 @@ Outcome runCase(Simulation<D>& sim, long steps, const Limits& lim, const char* n
       const double dt = fixedDt > 0 ? fixedDt : sim.stableTimeStep();
       sim.step(dt);
       o.steps = n;
+      const long inLayers = insideWallLayers(sim);
+      if (inLayers > 0) {
+        ADD_FAILURE() << name << ": " << inLayers << " particles inside the wall layers after step " << n
+                      << " (t = " << sim.time() << ")";
+        o.ok = false;
+        return o;
+      }
       if (afterStep) afterStep(sim);
       if (n % lim.every == 0 || n == steps || (endTime > 0 && sim.time() >= endTime)) {
         if (!checkNow(sim, lim, o, name)) {
@@ -217,7 +243,7 @@ struct SandScene {
 };
 
 const char* kColumnHigh = "  - {shape: box, lower: [0.25, 0.3], upper: [0.35, 0.5], material: sand, particles_per_cell: 9}\n";
-const char* kColumnOnFloor = "  - {shape: box, lower: [0.25, 0.02], upper: [0.35, 0.22], material: sand, particles_per_cell: 9}\n";
+const char* kColumnOnFloor = "  - {shape: box, lower: [0.25, 0.03], upper: [0.35, 0.23], material: sand, particles_per_cell: 9}\n";
 
 // A sand column (0.1 x 0.2 m, 1800 particles) falls 0.28 m onto a sticky floor, splashes and settles.
 // Dissipative: E <= E_0 (1 + 1e-3); at the end almost at rest (kinetic < 1 % of E_0) and no lower
@@ -272,18 +298,12 @@ TEST(Stability, SandUnderHundredTimesGravity) {
 }
 
 // Friction angle 0 degrees: the column flows out like a (dissipative) fluid along a frictionless
-// separating floor. Dissipative: E <= E_0 (1 + 1e-3).
-//
-// DISABLED: a known solver defect, not a tolerance. With the default wall layer (boundaries.cells =
-// 2: grid nodes 0 and 1 get the wall condition) two particles of the bottom row are pushed through
-// the floor's layer and reach the clamp at y = dx at step 1770 (t = 0.340 s) on 1 rank; nothing
-// becomes non-finite and the energy does not grow. Cause: a particle in [dx, 1.5 dx) still takes
-// ~18 % of its quadratic-kernel weight from node 2, which is free and carries the downward velocity of
-// the column; sand with no shear strength keeps pressing the bottom row down, so it creeps into the
-// clamp. A 3-cell layer (next test) keeps every particle above 1.9 dx. The fix belongs in the
-// solver (a wall layer of at least the kernel's support, or projecting the particle velocity at
-// the wall), not in this test.
-TEST(Stability, DISABLED_FrictionAngleZeroDefaultWallLayer) {
+// separating floor, pressing its bottom row down all along the run-out. Dissipative:
+// E <= E_0 (1 + 1e-3), and (runCase) no particle inside a wall layer after any step.
+// Before the walls acted at a plane, the default 2-cell layer let a film of the bottom row slide
+// inside the layer: a particle in [dx, 1.5 dx) took ~18 % of its weight from the free node 2, and
+// two particles crept down to the clamp at y = dx by step 1770.
+TEST(Stability, FrictionAngleZeroDefaultWallLayer) {
   SandScene s;
   s.materials = sandMaterial("unilateral_quartic", 1.0e6, 0.3, 0);
   s.bodies = kColumnOnFloor;
@@ -291,17 +311,20 @@ TEST(Stability, DISABLED_FrictionAngleZeroDefaultWallLayer) {
   Simulation<2> sim(world(), s.parse("sand-phi0"));
   const Outcome o = runCase(sim, 2000, Limits{}, "friction angle 0");
   ASSERT_TRUE(o.ok);
+  EXPECT_LT(o.minY, 0.0305) << "the column should spread along the wall plane at y = 0.03";
 }
 
-// The same with a 3-cell wall layer (boundaries.cells: 3): no particle reaches the clamp.
-TEST(Stability, FrictionAngleZeroThreeCellWalls) {
+// The same with a 2-cell layer, thinner than the quadratic kernel's support (boundaries.cells: 2,
+// the wall plane at y = 0.02): the plane still holds every particle.
+TEST(Stability, FrictionAngleZeroTwoCellWalls) {
   SandScene s;
   s.materials = sandMaterial("unilateral_quartic", 1.0e6, 0.3, 0);
   s.bodies = kColumnOnFloor;
-  s.boundaries = "{default: {type: separating, friction: 0.0}, cells: 3}";
-  Simulation<2> sim(world(), s.parse("sand-phi0-3"));
-  const Outcome o = runCase(sim, 2000, Limits{}, "friction angle 0, 3-cell walls");
+  s.boundaries = "{default: {type: separating, friction: 0.0}, cells: 2}";
+  Simulation<2> sim(world(), s.parse("sand-phi0-2"));
+  const Outcome o = runCase(sim, 2000, Limits{}, "friction angle 0, 2-cell walls");
   ASSERT_TRUE(o.ok);
+  EXPECT_LT(o.minY, 0.0205) << "the column should spread along the wall plane at y = 0.02";
 }
 
 // Friction angle 80 degrees (alpha near its maximum): the column barely deforms.
@@ -331,7 +354,7 @@ TEST(Stability, VerySoftSandMu1e2) {
 TEST(Stability, VeryStiffSandMu1e9) {
   SandScene s;
   s.materials = sandLame(1.0e9, 1.0e9, 30);
-  s.bodies = "  - {shape: box, lower: [0.25, 0.025], upper: [0.35, 0.225], material: sand, particles_per_cell: 9, velocity: [0.3, -1]}\n";
+  s.bodies = "  - {shape: box, lower: [0.25, 0.035], upper: [0.35, 0.235], material: sand, particles_per_cell: 9, velocity: [0.3, -1]}\n";
   Simulation<2> sim(world(), s.parse("sand-stiff"));
   // The quartic energies have no stiffness at zero strain; the CFL wave speed is floored at 0.1 of
   // the small-strain P-wave speed sqrt((lambda + 2 mu) / rho) (kWaveSpeedFloor), so the first step
@@ -347,12 +370,12 @@ TEST(Stability, VeryStiffSandMu1e9) {
   ASSERT_TRUE(o.ok);
 }
 
-// A sand body touching the boundary layer: it fills the lower-left corner from one cell off each
-// wall (the edge of the region particles may occupy) and is thrown into the corner at 2 m/s per
+// A sand body touching the wall planes: it fills the lower-left corner from the wall planes (3 cells
+// in from each face, the edge of the region particles may occupy) and is thrown into the corner at 2 m/s per
 // axis. No particle may get past the walls (particlesEscaped() == 0); dissipative.
 TEST(Stability, BodyTouchingBoundaryLayer) {
   SandScene s;
-  s.bodies = "  - {shape: box, lower: [0.0101, 0.0101], upper: [0.2, 0.2], material: sand, particles_per_cell: 9, velocity: [-2, -2]}\n";
+  s.bodies = "  - {shape: box, lower: [0.0301, 0.0301], upper: [0.2, 0.2], material: sand, particles_per_cell: 9, velocity: [-2, -2]}\n";
   s.boundaries = "{default: {type: separating, friction: 0.3}}";
   Simulation<2> sim(world(), s.parse("sand-edge"));
   const Outcome o = runCase(sim, 1000, Limits{}, "body at the domain edge");
@@ -363,8 +386,8 @@ TEST(Stability, BodyTouchingBoundaryLayer) {
 TEST(Stability, SandCubeIntoCorner3D) {
   SandScene s;
   s.dimension = 3;
-  s.domain = "{lower: [0, 0, 0], upper: [0.2, 0.2, 0.2], dx: 0.02}";
-  s.bodies = "  - {shape: box, lower: [0.03, 0.08, 0.03], upper: [0.11, 0.16, 0.11], material: sand, particles_per_cell: 8, velocity: [-1, -1, -1]}\n";
+  s.domain = "{lower: [0, 0, 0], upper: [0.3, 0.3, 0.3], dx: 0.02}";
+  s.bodies = "  - {shape: box, lower: [0.07, 0.12, 0.07], upper: [0.15, 0.2, 0.15], material: sand, particles_per_cell: 8, velocity: [-1, -1, -1]}\n";
   Simulation<3> sim(world(), s.parse("sand-3d"));
   const Outcome o = runCase(sim, 1000, Limits{}, "3D sand cube into a corner");
   ASSERT_TRUE(o.ok);
