@@ -249,7 +249,16 @@ void Simulation<D>::step(double dt) {
         grid_.copyOwnersToGhosts(momentum_.data(), D + 1);
       }
       auto t = timers_.scope(Stage::G2P);
-      transferVelocityToParticles<D, Kernel>(grid_, P_, *mechanics_, dt, momentum_.data());
+      if constexpr (Kernel::mls) {
+        transferVelocityToParticles<D, Kernel>(grid_, P_, *mechanics_, dt, momentum_.data());
+      } else {  // linear B-splines: C from the remapped grid velocity (momentum_transfer.hpp)
+        remapped_.assign(momentum_.size(), 0.0);
+        remapVelocityToGrid<D, Kernel>(grid_, P_, *mechanics_, momentum_.data(), remapped_.data());
+        grid_.sumGhostsToOwners(remapped_.data(), D + 1);
+        updateGridVelocity<D>(grid_, scene_, Vec<D>::Zero(), 0.0, remapped_.data());
+        grid_.copyOwnersToGhosts(remapped_.data(), D + 1);
+        transferVelocityToParticles<D, Kernel>(grid_, P_, *mechanics_, dt, momentum_.data(), remapped_.data());
+      }
     }
   });
   time_ += dt;

@@ -118,6 +118,7 @@ class Simulation {
   // mechanics (present only with the mechanics effect)
   std::optional<MomentumFields<D>> mechanics_;
   std::vector<double> momentum_;  // grid [m, mv] per node
+  std::vector<double> remapped_;  // linear B-splines: grid [m, m v*] remapped from the particles
   FieldId plasticStrain_ = -1, returnCase_ = -1;
   FieldId waveSpeed_ = -1;   // per particle, from the current state (sets dt)
   double maxWaveSpeed_ = 0;  // local, from the last stress update

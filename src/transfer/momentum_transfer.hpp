@@ -52,10 +52,43 @@ void transferMomentumToGrid(const BlockGrid<D>& grid, const Particles<D>& P, con
   }
 }
 
+// Linear B-splines: the grid velocity C is taken from (modified update-stress-last, MUSL). A node
+// that only the far edge of a particle's stencil reaches has a tiny mass m_i ~ N_i m_p but the
+// full hat gradient, so its P2G velocity v_i ~ dt V_p tau_p grad N_i / m_i grows without bound as
+// N_i -> 0, and so would C = sum v_i grad N_i^T (round-off stress then blows up in a few steps).
+// Remapped from the updated particles, v*_i = sum N_i m_p (v_p + C_p (x_i - x_p)) / m_i (then the
+// wall conditions) is a weighted mean of particle velocities whatever m_i is, and the affine term
+// keeps it exact for rigid motions. Deposits [m, m v*] per node; v_p = sum N_i v_i from `nodes`.
+template <int D, class Kernel>
+void remapVelocityToGrid(const BlockGrid<D>& grid, const Particles<D>& P, const MomentumFields<D>& f,
+                         const double* nodes, double* remapped) {
+  constexpr int K = D + 1;
+  const Vec<D>* x = P.template as<Vec<D>>(P.x);
+  const Mat<D>* C = P.template as<Mat<D>>(f.C);
+  const double* m = P.data(P.mass);
+  const int* block = grid.particleBlock().data();
+  Stencil<D, Kernel, false> st;
+  for (std::size_t p = 0; p < P.size(); ++p) {
+    st.compute(grid, x[p], block[p]);
+    Vec<D> vp = Vec<D>::Zero();
+    for (int s = 0; s < st.size; ++s)
+      vp += st.weight[s] * Eigen::Map<const Vec<D>>(nodes + static_cast<std::size_t>(st.node[s]) * K + 1);
+    for (int s = 0; s < st.size; ++s) {
+      double* n = remapped + static_cast<std::size_t>(st.node[s]) * K;
+      const double wm = st.weight[s] * m[p];
+      const Vec<D> dp = wm * (vp + C[p] * st.offset[s]);
+      n[0] += wm;
+      for (int a = 0; a < D; ++a) n[1 + a] += dp[a];
+    }
+  }
+}
+
 // G2P: v_p = sum N_i v_i;  C_p = sum v_i grad Phi_i^T;  x_p += dt v_p;  F_p <- (I + dt C_p) F_p.
+// C comes from `gradientNodes` (linear B-splines: the remapped velocity above), by default `nodes`.
 template <int D, class Kernel>
 void transferVelocityToParticles(const BlockGrid<D>& grid, Particles<D>& P, const MomentumFields<D>& f,
-                                 double dt, const double* nodes) {
+                                 double dt, const double* nodes, const double* gradientNodes = nullptr) {
+  if (!gradientNodes) gradientNodes = nodes;
   constexpr int K = D + 1;
   Vec<D>* x = P.template as<Vec<D>>(P.x);
   Vec<D>* v = P.template as<Vec<D>>(P.v);
@@ -70,18 +103,17 @@ void transferVelocityToParticles(const BlockGrid<D>& grid, Particles<D>& P, cons
     Mat<D> B = Mat<D>::Zero();  // MLS: sum N_i v_i (x_i - x_p)^T, C = D^-1 B; linear: C directly
     Vec<D> gsum = Vec<D>::Zero();  // linear: sum of the gradients of the nodes that have mass
     for (int s = 0; s < st.size; ++s) {
-      const double* n = nodes + static_cast<std::size_t>(st.node[s]) * K;
-      const Eigen::Map<const Vec<D>> vi(n + 1);
-      const Vec<D> wv = st.weight[s] * vi;
-      vp += wv;
+      const std::size_t i = static_cast<std::size_t>(st.node[s]) * K;
+      const Eigen::Map<const Vec<D>> vi(nodes + i + 1), gi(gradientNodes + i + 1);
+      vp += st.weight[s] * vi;
       if constexpr (Kernel::mls) {
-        B.noalias() += wv * st.offset[s].transpose();
-      } else if (n[0] > 0) {
+        B.noalias() += (st.weight[s] * gi) * st.offset[s].transpose();
+      } else if (gradientNodes[i] > 0) {
         // A particle exactly on a grid line has a node of weight 0 but a non-zero (one-sided) hat
         // gradient; if no particle gives that node mass, its velocity is undefined (left 0). So
         // C = sum (v_i - v_p) grad N_i^T over the nodes with mass: the same value whenever every
         // node has mass (sum grad N_i = 0), and no spurious -v_p grad N_j^T from an empty node j.
-        B.noalias() += vi * st.gradient[s].transpose();
+        B.noalias() += gi * st.gradient[s].transpose();
         gsum += st.gradient[s];
       }
     }

@@ -15,7 +15,7 @@ using namespace caldera::testing;
 namespace {
 
 template <int D>
-void freeFall(int order, const std::string& gravity, const char* sphere3D = "center: [0.45, 0.721, 0.503], radius: 0.13") {
+void freeFall(int order, const std::string& gravity, const char* sphere3D = "center: [0.45, 0.701, 0.503], radius: 0.13") {
   SceneText t;
   t.dimension = D;
   t.kernel = order;
@@ -47,9 +47,7 @@ void freeFall(int order, const std::string& gravity, const char* sphere3D = "cen
       if (n == steps) worstDisp = std::max(worstDisp, (positions(sim)[p] - xExact).norm() / drop.norm());
     }
   }
-  // Linear B-splines in 3D amplify round-off stress at nodes of tiny weight (the exact hat gradient
-  // does not shrink with the weight; see the disabled case below): 1e-11 there, 1e-12 elsewhere.
-  EXPECT_LT(worstV, D == 3 && order == 1 ? 1e-11 : 1e-12) << D << "D order " << order;
+  EXPECT_LT(worstV, 1e-12) << D << "D order " << order;
   EXPECT_LT(worstX, 1e-12) << D << "D order " << order;
   EXPECT_LT(worstDisp, 1e-12) << D << "D order " << order << " (relative to the distance fallen)";
   const Totals tot = sim.totals();
@@ -70,14 +68,12 @@ TEST(FreeFall, SymplecticEulerTrajectory3D) {
   freeFall<3>(3, "[1.0, -9.81, -0.7]");
 }
 
-// Known failure (reported, not fixed): linear kernel, 3D, a lattice-seeded sphere whose particles
-// sit exactly on grid planes (z = 14 dx). Round-off moves such a particle to z = 14 dx - eps; its
-// node at z = 13 dx then gets weight (and mass) ~eps, but the stress term -dt V0 tau grad N_i of
-// the P2G is not proportional to the weight for the exact hat gradient, so v_i = p_i / m_i ~ 1/eps
-// and C = sum v_i grad N_i^T explodes (step ~139 of 200: |C| 1e-13 -> 0.46 -> 5e11 -> inf). This
-// is the small-mass-node (cell-crossing) instability of linear-basis MPM; quadratic and cubic
-// kernels are immune (their MLS gradient is proportional to the weight).
-TEST(FreeFall, DISABLED_LinearKernel3DParticlesOnGridPlanes) {
+// Linear kernel, 3D, a lattice-seeded sphere whose particles sit exactly on grid planes
+// (z = 14 dx). Round-off moves such a particle to z = 14 dx - eps; its node at z = 13 dx then gets
+// weight (and mass) ~eps but the full hat gradient, so its P2G velocity is ~1/eps times the
+// round-off stress. With C taken from that velocity, |C| went 1e-13 -> 0.46 -> 5e11 -> inf by
+// step ~139 of 200; C from the remapped grid velocity (MUSL, momentum_transfer.hpp) stays exact.
+TEST(FreeFall, LinearKernel3DParticlesOnGridPlanes) {
   freeFall<3>(1, "", "center: [0.45, 0.72, 0.5], radius: 0.13");
 }
 
