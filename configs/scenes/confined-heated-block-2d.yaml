@@ -20,8 +20,8 @@ materials:
     expansion_coefficient: 1.0e-4
     reference_temperature: 300
 bodies:
-  # [dx, L - dx]: the first two grid nodes of each side hold the walls, so the block meets them.
-  - {shape: box, lower: [0.02, 0.02], upper: [0.38, 0.38], material: block, particles_per_cell: 4, temperature: 300}
+  # [2 dx, L - 2 dx]: the wall planes (node rows 0-2 of each side hold the walls), so the block meets them.
+  - {shape: box, lower: [0.04, 0.04], upper: [0.36, 0.36], material: block, particles_per_cell: 4, temperature: 300}
 boundaries:
   default: {type: slip, temperature: 400}
 output: {directory: output/confined-heated-block-2d}

@@ -16,7 +16,7 @@ materials:
     specific_heat: 800
     conductivity: 400     # exaggerated so that the cooling shows within the collapse
 bodies:
-  - {shape: box, lower: [0.05, 0.01], upper: [0.25, 0.31], material: sand, particles_per_cell: 4, temperature: 600}
+  - {shape: box, lower: [0.05, 0.02], upper: [0.25, 0.32], material: sand, particles_per_cell: 4, temperature: 600}
 boundaries:
   default: {type: separating, friction: 0.5}
   y_lower: {type: sticky, temperature: 300}

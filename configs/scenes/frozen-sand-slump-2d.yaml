@@ -23,7 +23,7 @@ materials:
     melted_mu_factor: 0.05
     tables: {friction_angle_deg: {temperature: [272, 274], value: [45, 8]}}
 bodies:
-  - {shape: box, lower: [0.25, 0.01], upper: [0.35, 0.16], material: frozen_sand, particles_per_cell: 4, temperature: 260}
+  - {shape: box, lower: [0.25, 0.02], upper: [0.35, 0.17], material: frozen_sand, particles_per_cell: 4, temperature: 260}
 boundaries:
   default: {type: separating, friction: 0.5}
   y_lower: {type: sticky, temperature: 400}

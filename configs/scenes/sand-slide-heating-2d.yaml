@@ -19,7 +19,7 @@ materials:
     conductivity: 0.01
     taylor_quinney: 0.9
 bodies:
-  - {shape: box, lower: [0.05, 0.01], upper: [0.25, 0.11], material: sand, particles_per_cell: 4, velocity: [6, 0], temperature: 300}
+  - {shape: box, lower: [0.05, 0.02], upper: [0.25, 0.12], material: sand, particles_per_cell: 4, velocity: [6, 0], temperature: 300}
 boundaries:
   default: {type: separating, friction: 0.6}
 output: {directory: output/sand-slide-heating-2d}

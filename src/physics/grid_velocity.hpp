@@ -1,12 +1,16 @@
 // Grid update of the explicit step: v_i = (m v)_i / m_i + dt g, then the wall conditions; and the
 // wall planes that particles are kept behind.
 //
-// A wall is the plane `boundaries.cells` cells inside its domain face. The nodes between the face
-// and the plane get the wall condition on the grid; a particle that ends a step beyond the plane is
-// put back on it, with the same condition on its velocity (docs/scene.md, boundaries).
+// A wall's layer is the `boundaries.cells` node rows nearest its face; they get the wall condition
+// on the grid. The wall plane runs through the innermost of them (cells - 1 cells in, at least one
+// cell, where the stencil still fits), so a particle on the plane takes most of its velocity from
+// walled nodes (quadratic: 7/8). A particle that ends a step beyond the plane is put back on it,
+// with the same condition on its velocity (docs/scene.md, boundaries).
 #pragma once
 #include "grid/block_grid.hpp"
 #include "scene/scene.hpp"
+
+#include <algorithm>
 
 
 namespace caldera {
@@ -27,15 +31,15 @@ inline void applyWall(const WallSpec& wall, const Vec<D>& n, Eigen::Ref<Vec<D>> 
   }
 }
 
-// The fluid side of the walls, per axis: [lower, upper]. A particle on either plane still has its
-// whole stencil inside the lattice for every cells >= 1 (the upper one keeps the 1e-3 dx margin the
-// floor() of the stencil base needs at the top for the cubic kernel).
+// The fluid side of the walls, per axis: [lower, upper]. On either plane a particle's stencil lies
+// inside the lattice for every kernel (one cell from the top, the floor() of the cubic stencil's
+// base needs a 1e-3 dx margin).
 template <int D>
 struct WallPlanes {
   Vec<D> lower, upper;
 
   explicit WallPlanes(const Scene& scene) {
-    const int cells = scene.boundary_cells;
+    const int cells = std::max(scene.boundary_cells - 1, 1);
     for (int a = 0; a < D; ++a) {
       lower[a] = scene.lower[a] + cells * scene.dx;
       upper[a] = scene.upper[a] - (cells + (cells == 1 ? 1e-3 : 0)) * scene.dx;

@@ -455,7 +455,8 @@ class SceneReader {
     const WallSpec fallback = readWall(b["default"], WallSpec());
     for (std::size_t i = 0; i < s_.walls.size(); ++i)
       s_.walls[i] = i < 2 * dim() ? readWall(b[kWallNames[i]], fallback) : fallback;
-    // Default: the kernel's support (2, 3, 4 nodes), so a particle on the wall plane reaches no node past the face.
+    // Default: the kernel's support (2, 3, 4 nodes), so a particle up to a kernel radius past the wall
+    // plane still has its stencil inside the lattice.
     s_.boundary_cells = b["cells"].integer(static_cast<int>(s_.kernel) + 1, interval(1, 64, false, false));
   }
 

@@ -115,8 +115,8 @@ struct Scene {
   std::vector<MaterialSpec> materials;
   std::vector<BodySpec> bodies;
   std::array<WallSpec, 6> walls;  // x_lower, x_upper, y_lower, y_upper, z_lower, z_upper
-  int boundary_cells = 3;         // wall layer: nodes this close to a face get the wall condition, the
-                                  // wall plane is this many cells in (default: the kernel's support)
+  int boundary_cells = 3;         // wall layer: node rows at a face that get the wall condition; the
+                                  // wall plane runs through the innermost (default: the kernel's support)
   HeatSpec heat;
   // output
   std::string output_directory = "output";

@@ -113,14 +113,15 @@ void Simulation<D>::distribute() {
   auto t = timers_.scope(Stage::Migration);
   Vec<D>* x = P_.template as<Vec<D>>(P_.x);
   Vec<D>* v = P_.template as<Vec<D>>(P_.v);
-  // Particles stay on the fluid side of the wall planes. One that got through the whole wall layer,
-  // to within a cell of the domain face, is counted: the stability suite asserts this never happens.
+  // Particles stay on the fluid side of the wall planes. One that got so far past a plane that its
+  // stencil left the lattice (width/2 - 1 cells from a face) is counted: the stability suite asserts
+  // that this never happens.
   const WallPlanes<D> planes(scene_);
-  const Vec<D> lo = lattice_.lower.array() + lattice_.dx;
-  const Vec<D> hi = toVec<D>(scene_.upper).array() - 1.001 * lattice_.dx;
+  const double reach = (0.5 * kernelWidth() - 1) * lattice_.dx;
+  const Vec<D> lo = lattice_.lower.array() + reach, hi = toVec<D>(scene_.upper).array() - reach;
   std::vector<int> destination(P_.size());
   for (std::size_t p = 0; p < P_.size(); ++p) {
-    if ((x[p].array() < lo.array()).any() || (x[p].array() > hi.array()).any()) ++escaped_;
+    if ((x[p].array() < lo.array()).any() || (x[p].array() >= hi.array()).any()) ++escaped_;
     planes.hold(scene_, x[p], v[p]);
     destination[p] = ownerOf(x[p]);
   }

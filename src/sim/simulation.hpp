@@ -86,7 +86,7 @@ class Simulation {
   double plasticHeat() const { return plasticHeat_; }
   bool hasHeat() const { return static_cast<bool>(heat_); }
   std::size_t particlesMigrated() const { return migrated_; }
-  // Particles that reached the domain edge and were held back (local count).
+  // Particles that got so far past a wall plane that their stencil left the lattice (local count).
   std::size_t particlesEscaped() const { return escaped_; }
   // The stage summary table (rank 0 prints it).
   std::string summary() const;

@@ -112,11 +112,11 @@ TEST(CouplingsExpansion, NoExpansionWithoutTheEffect) {
   for (int a = 0; a < 2; ++a) EXPECT_NEAR((e1.hi[a] - e1.lo[a]) / (e0.hi[a] - e0.lo[a]), 1.0, 1e-12);
 }
 
-// Confined block: slip walls on all sides; nodes 0, 1 (and the last two) hold the walls, so the
-// block filling [dx, L - dx] meets them at its faces. beta dtheta = 1e-3 (small strain).
+// Confined block: slip walls on all sides; node rows 0-2 (and the last three) hold the walls, so
+// the block filling [2 dx, L - 2 dx] meets the wall planes at its faces. beta dtheta = 1e-3 (small strain).
 TEST(CouplingsExpansion, ConfinedBlockCarriesMinusDKBetaDTheta) {
   const double L = 0.4, dx = 0.02, T0 = 300, dT = 100, beta = 1.0e-5;
-  const Scene scene = parseScene(sceneText(L, dx, dx, L - dx, beta, "mechanics, heat, thermal_expansion",
+  const Scene scene = parseScene(sceneText(L, dx, 2 * dx, L - 2 * dx, beta, "mechanics, heat, thermal_expansion",
                                            "{default: {type: slip}}", T0),
                                  "confined.yaml");
   Simulation<2> sim(PETSC_COMM_WORLD, scene);
@@ -127,7 +127,7 @@ TEST(CouplingsExpansion, ConfinedBlockCarriesMinusDKBetaDTheta) {
   Mat<2> mean = Mat<2>::Zero();
   int n = 0;
   for (std::size_t p = 0; p < P.size(); ++p) {
-    if ((x[p].array() < 4 * dx).any() || (x[p].array() > L - 4 * dx).any()) continue;
+    if ((x[p].array() < 5 * dx).any() || (x[p].array() > L - 5 * dx).any()) continue;
     mean += tau[p];
     ++n;
   }

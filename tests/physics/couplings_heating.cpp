@@ -34,7 +34,7 @@ std::string slide(const std::string& effects) {
      << "     friction_angle_deg: 30, specific_heat: " << kC << ", conductivity: 1.0e-9, taylor_quinney: " << kChi
      << "}\n"
      << "bodies:\n"
-     << "  - {shape: box, lower: [0.02, 0.01], upper: [0.18, 0.09], material: sand, particles_per_cell: 4,\n"
+     << "  - {shape: box, lower: [0.02, 0.02], upper: [0.18, 0.10], material: sand, particles_per_cell: 4,\n"
      << "     velocity: [4, 0], temperature: " << kT0 << "}\n"
      << "boundaries: {default: {type: separating, friction: 0.5}, y_lower: {type: sticky}}\n"
      << "output: {write: false}\n";

@@ -190,7 +190,7 @@ double spread(double temperature, double& meanLiquid, double& height, const char
      << "     friction_angle_deg: " << friction << ", specific_heat: 800, conductivity: 1, melting_temperature: 273,\n"
      << "     latent_heat: 1.0e4, melted_mu_factor: 0.05,\n"
      << "     tables: {friction_angle_deg: {temperature: [272, 274], value: [40, 5]}}}\n"
-     << "bodies:\n  - {shape: box, lower: [0.55, 0.01], upper: [0.65, 0.16], material: frozen_sand, "
+     << "bodies:\n  - {shape: box, lower: [0.55, 0.02], upper: [0.65, 0.17], material: frozen_sand, "
         "particles_per_cell: 4, temperature: "
      << temperature << "}\n"
      << "boundaries: {default: {type: separating, friction: 0.5}, y_lower: {type: sticky}}\n"

@@ -15,7 +15,7 @@ using namespace caldera::testing;
 namespace {
 
 template <int D>
-void freeFall(int order, const std::string& gravity, const char* sphere3D = "center: [0.45, 0.701, 0.503], radius: 0.13") {
+void freeFall(int order, const std::string& gravity, const char* sphere3D = "center: [0.45, 0.721, 0.503], radius: 0.13") {
   SceneText t;
   t.dimension = D;
   t.kernel = order;

@@ -6,9 +6,10 @@
 //   - a separating floor lets a body launched upward leave at its speed and takes no momentum;
 //     slip and sticky floors take momentum from it (they act on the nodes of the wall layer);
 //   - a block dropped onto a floor of each type: after every step every particle is on the fluid
-//     side of the wall plane (y >= 3 dx, the default layer of the quadratic kernel), none got
-//     through the layer (particlesEscaped() == 0), and the block reached the plane;
-//   - the default layer is the kernel's support: 2, 3, 4 cells for linear, quadratic, cubic;
+//     side of the floor's wall plane (y >= 2 dx: the default 3-row layer of the quadratic kernel,
+//     nodes 0, 1, 2), none got out of the grid (particlesEscaped() == 0), and the
+//     block reached the plane;
+//   - the default layer is the kernel's support: 2, 3, 4 node rows for linear, quadratic, cubic;
 //   - a body that starts inside a wall layer is an input error.
 #include "../support/mechanics_scenes.hpp"
 #include "core/error.hpp"
@@ -35,9 +36,9 @@ Scene blockScene(const std::string& floor, bool gravity, const std::string& body
   return t.parse("walls");
 }
 
-constexpr double kPlane = 0.03;  // the floor's wall plane: 3 cells (the quadratic default) of 0.01 m
+constexpr double kPlane = 0.02;  // the floor's wall plane: through node row 2 (dx = 0.01)
 
-const char* kSlider = "  - {shape: box, lower: [0.2, 0.03], upper: [0.3, 0.08], material: jelly, particles_per_cell: 4, velocity: [1.0, 0]}\n";
+const char* kSlider = "  - {shape: box, lower: [0.2, 0.02], upper: [0.3, 0.07], material: jelly, particles_per_cell: 4, velocity: [1.0, 0]}\n";
 
 struct Mean {
   Vec<2> x, v;
@@ -121,7 +122,7 @@ TEST(Walls, StickyFloorStopsTheBlock) {
   const Mean start = mean(sim);
   std::map<long, double> bottom;  // x of the bottom row (y < 2.5 dx)
   for (std::size_t p = 0; p < sim.particles().size(); ++p)
-    if (positions(sim)[p][1] < kPlane + 0.005) bottom[std::lround(ids(sim)[p])] = positions(sim)[p][0];
+    if (positions(sim)[p][1] < 0.025) bottom[std::lround(ids(sim)[p])] = positions(sim)[p][0];
   ASSERT_FALSE(bottom.empty());
   const double dt = sim.stableTimeStep();
   double centroid = 0, bottomMoved = 0;
@@ -135,13 +136,13 @@ TEST(Walls, StickyFloorStopsTheBlock) {
   }
   std::printf("sticky: max centroid excursion %.5f m in 0.2 s (free sliding: 0.2 m), bottom row moved <= %.2e m\n",
               centroid, bottomMoved);
-  // (The bottom row sits at 3.25 dx, just above the 3-node wall layer, so it rocks with the block:
-  // its excursion is printed, not asserted.)
+  // (The bottom row sits at 2.25 dx, just above the wall plane, so it takes a quarter of its
+  // velocity from free nodes and rocks with the block: its excursion is printed, not asserted.)
   EXPECT_LT(centroid, 0.02) << "a sticky floor must stop the block (free sliding: 0.2 m)";
   EXPECT_EQ(sim.particlesEscaped(), 0u);
 }
 
-const char* kLauncher = "  - {shape: box, lower: [0.4, 0.03], upper: [0.5, 0.08], material: jelly, particles_per_cell: 4, velocity: [0, 1.0]}\n";
+const char* kLauncher = "  - {shape: box, lower: [0.4, 0.02], upper: [0.5, 0.07], material: jelly, particles_per_cell: 4, velocity: [0, 1.0]}\n";
 
 // Launched upward from contact with the floor, no gravity.
 Mean launch(const std::string& floor, double end) {
@@ -152,7 +153,7 @@ Mean launch(const std::string& floor, double end) {
   return mean(sim);
 }
 
-// Walls act on grid nodes (the default 3-node layer), so a slip or sticky floor grips only the
+// Walls act on grid nodes (the default 3-row layer), so a slip or sticky floor grips only the
 // part of a body's stencils that reaches the layer: it cannot hold a body launched away from it,
 // but it takes momentum from it, while a separating floor takes none.
 TEST(Walls, SeparatingFloorLetsGo) {
@@ -161,11 +162,11 @@ TEST(Walls, SeparatingFloorLetsGo) {
   const Mean slip = launch("{type: slip}", end);
   const Mean sticky = launch("{type: sticky}", end);
   std::printf("launched at 1 m/s for 0.1 s: centroid rise separating %.4f, slip %.4f, sticky %.4f; final vy %.5f %.5f %.5f\n",
-              sep.x[1] - 0.055, slip.x[1] - 0.055, sticky.x[1] - 0.055, sep.v[1], slip.v[1], sticky.v[1]);
-  EXPECT_NEAR(sep.x[1] - 0.055, end * 1.0, 0.005 * end);
+              sep.x[1] - 0.045, slip.x[1] - 0.045, sticky.x[1] - 0.045, sep.v[1], slip.v[1], sticky.v[1]);
+  EXPECT_NEAR(sep.x[1] - 0.045, end * 1.0, 0.005 * end);
   EXPECT_NEAR(sep.v[1], 1.0, 1e-3) << "a separating floor must take no momentum from a body leaving it";
   EXPECT_NEAR(sep.v[0], 0.0, 1e-12);
-  EXPECT_GT(sep.ymin, kPlane + 0.9 * end) << "the whole body left the floor";
+  EXPECT_GT(sep.ymin, 0.02 + 0.9 * end) << "the whole body left the floor";
   EXPECT_LT(slip.v[1], 0.99) << "a slip floor removes normal velocity from its nodes";
   EXPECT_LT(sticky.v[1], 0.99) << "a sticky floor removes all velocity from its nodes";
 }
@@ -192,7 +193,7 @@ TEST(Walls, NoParticleBelowTheFloor) {
     }
     EXPECT_EQ(sim.particlesEscaped(), 0u) << floor;
     const Mean end = mean(sim);
-    std::printf("drop on %s: lowest particle y %.5f (wall plane 3 dx = 0.03), lowest centroid %.4f, centroid %.4f at 0.5 s\n",
+    std::printf("drop on %s: lowest particle y %.5f (wall plane 2 dx = 0.02), lowest centroid %.4f, centroid %.4f at 0.5 s\n",
                 floor, ymin, lowestCentroid, end.x[1]);
     EXPECT_LT(ymin, kPlane + 0.005) << "the block should have reached the floor";
   }
@@ -215,9 +216,9 @@ TEST(Walls, BodyInsideAWallLayerIsAnInputError) {
   t.dimension = 2;
   t.domain = "{lower: [0, 0], upper: [1, 1], dx: 0.01}";
   t.materials = jelly();
-  t.bodies = "  - {shape: box, lower: [0.4, 0.02], upper: [0.5, 0.1], material: jelly}\n";  // plane at 0.03
+  t.bodies = "  - {shape: box, lower: [0.4, 0.01], upper: [0.5, 0.1], material: jelly}\n";  // rows at 1.25, 1.75 dx
   EXPECT_THROW(Simulation<2>(PETSC_COMM_SELF, t.parse("in-layer")), InputError);
-  t.boundaries = "{cells: 2}";
+  t.boundaries = "{cells: 2}";  // the plane at 1 dx
   EXPECT_NO_THROW(Simulation<2>(PETSC_COMM_SELF, t.parse("on-plane")));
 }
 

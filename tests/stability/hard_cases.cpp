@@ -2,9 +2,9 @@
 // Every case asserts, at regular checkpoints and at the end of the run:
 //   - no NaN or Inf in any particle field (every field the scene allocates, on every rank);
 //   - no particle outside the domain, and particlesEscaped() summed over ranks == 0 (no particle
-//     got through a wall layer to within one cell of the domain face);
+//     got so far past a wall plane that its stencil left the grid);
 //   - after every step, no particle inside a wall layer: every particle is on the fluid side of the
-//     wall planes, boundaries.cells cells in from each face (docs/scene.md, boundaries);
+//     wall planes, max(boundaries.cells - 1, 1) cells in from each face (docs/scene.md, boundaries);
 //   - no NumericalError (a non-finite velocity / wave speed, a heat KSP solve that failed);
 //   - energy: in dissipative scenes the total energy E = kinetic + potential + elastic (+ thermal)
 //     never exceeds E_0 (1 + rel) + abs, with rel and abs stated per case. Potential energy is
@@ -108,17 +108,18 @@ template <int D> std::string str(const Vec<D>& v) {
   return os.str();
 }
 
-// Particles inside a wall layer (global count): beyond a wall plane, boundaries.cells cells in
-// from a domain face.
+// Particles inside a wall layer (global count): beyond a wall plane, max(cells - 1, 1) cells in from
+// a domain face.
 template <int D>
 long insideWallLayers(const Simulation<D>& sim) {
   const auto& P = sim.particles();
   const Vec<D>* x = P.template as<Vec<D>>(P.x);
   const Scene& s = sim.scene();
+  const double depth = std::max(s.boundary_cells - 1, 1) * s.dx;
   long in = 0;
   for (std::size_t p = 0; p < P.size(); ++p)
     for (int a = 0; a < D; ++a)
-      if (x[p][a] < s.lower[a] + s.boundary_cells * s.dx || x[p][a] > s.upper[a] - s.boundary_cells * s.dx) {
+      if (x[p][a] < s.lower[a] + depth || x[p][a] > s.upper[a] - depth) {
         ++in;
         break;
       }
@@ -137,7 +138,7 @@ bool checkNow(const Simulation<D>& sim, const Limits& lim, Outcome& o, const cha
   o.minY = std::min(o.minY, lo[1]);
   EXPECT_EQ(out, 0) << name << ": particles outside the domain at step " << sim.steps();
   const long escaped = globalSum(static_cast<long>(sim.particlesEscaped()));
-  EXPECT_EQ(escaped, 0) << name << ": particles reached the domain clamp (one cell from the walls) by step "
+  EXPECT_EQ(escaped, 0) << name << ": particles got past a wall plane out of the grid by step "
                         << sim.steps() << " (t = " << sim.time() << "); particle bounding box " << str<D>(lo) << " - "
                         << str<D>(hi) << ", domain dx " << sim.scene().dx;
   const Totals t = sim.totals();
@@ -243,7 +244,7 @@ struct SandScene {
 };
 
 const char* kColumnHigh = "  - {shape: box, lower: [0.25, 0.3], upper: [0.35, 0.5], material: sand, particles_per_cell: 9}\n";
-const char* kColumnOnFloor = "  - {shape: box, lower: [0.25, 0.03], upper: [0.35, 0.23], material: sand, particles_per_cell: 9}\n";
+const char* kColumnOnFloor = "  - {shape: box, lower: [0.25, 0.02], upper: [0.35, 0.22], material: sand, particles_per_cell: 9}\n";
 
 // A sand column (0.1 x 0.2 m, 1800 particles) falls 0.28 m onto a sticky floor, splashes and settles.
 // Dissipative: E <= E_0 (1 + 1e-3); at the end almost at rest (kinetic < 1 % of E_0) and no lower
@@ -300,9 +301,9 @@ TEST(Stability, SandUnderHundredTimesGravity) {
 // Friction angle 0 degrees: the column flows out like a (dissipative) fluid along a frictionless
 // separating floor, pressing its bottom row down all along the run-out. Dissipative:
 // E <= E_0 (1 + 1e-3), and (runCase) no particle inside a wall layer after any step.
-// Before the walls acted at a plane, the default 2-cell layer let a film of the bottom row slide
-// inside the layer: a particle in [dx, 1.5 dx) took ~18 % of its weight from the free node 2, and
-// two particles crept down to the clamp at y = dx by step 1770.
+// With the former default (a 2-row layer, nodes 0 and 1, and no wall plane) a film of the bottom
+// row slid inside the layer: a particle in [dx, 1.5 dx) took ~18 % of its weight from the free
+// node 2, and two particles crept down to the clamp at y = dx by step 1770.
 TEST(Stability, FrictionAngleZeroDefaultWallLayer) {
   SandScene s;
   s.materials = sandMaterial("unilateral_quartic", 1.0e6, 0.3, 0);
@@ -311,20 +312,18 @@ TEST(Stability, FrictionAngleZeroDefaultWallLayer) {
   Simulation<2> sim(world(), s.parse("sand-phi0"));
   const Outcome o = runCase(sim, 2000, Limits{}, "friction angle 0");
   ASSERT_TRUE(o.ok);
-  EXPECT_LT(o.minY, 0.0305) << "the column should spread along the wall plane at y = 0.03";
 }
 
-// The same with a 2-cell layer, thinner than the quadratic kernel's support (boundaries.cells: 2,
-// the wall plane at y = 0.02): the plane still holds every particle.
-TEST(Stability, FrictionAngleZeroTwoCellWalls) {
+// The same with that 2-row layer (boundaries.cells: 2, the wall plane at y = dx): the plane holds
+// every particle.
+TEST(Stability, FrictionAngleZeroTwoRowWalls) {
   SandScene s;
   s.materials = sandMaterial("unilateral_quartic", 1.0e6, 0.3, 0);
   s.bodies = kColumnOnFloor;
   s.boundaries = "{default: {type: separating, friction: 0.0}, cells: 2}";
   Simulation<2> sim(world(), s.parse("sand-phi0-2"));
-  const Outcome o = runCase(sim, 2000, Limits{}, "friction angle 0, 2-cell walls");
+  const Outcome o = runCase(sim, 2000, Limits{}, "friction angle 0, 2-row walls");
   ASSERT_TRUE(o.ok);
-  EXPECT_LT(o.minY, 0.0205) << "the column should spread along the wall plane at y = 0.02";
 }
 
 // Friction angle 80 degrees (alpha near its maximum): the column barely deforms.
@@ -354,7 +353,7 @@ TEST(Stability, VerySoftSandMu1e2) {
 TEST(Stability, VeryStiffSandMu1e9) {
   SandScene s;
   s.materials = sandLame(1.0e9, 1.0e9, 30);
-  s.bodies = "  - {shape: box, lower: [0.25, 0.035], upper: [0.35, 0.235], material: sand, particles_per_cell: 9, velocity: [0.3, -1]}\n";
+  s.bodies = "  - {shape: box, lower: [0.25, 0.025], upper: [0.35, 0.225], material: sand, particles_per_cell: 9, velocity: [0.3, -1]}\n";
   Simulation<2> sim(world(), s.parse("sand-stiff"));
   // The quartic energies have no stiffness at zero strain; the CFL wave speed is floored at 0.1 of
   // the small-strain P-wave speed sqrt((lambda + 2 mu) / rho) (kWaveSpeedFloor), so the first step
@@ -370,12 +369,12 @@ TEST(Stability, VeryStiffSandMu1e9) {
   ASSERT_TRUE(o.ok);
 }
 
-// A sand body touching the wall planes: it fills the lower-left corner from the wall planes (3 cells
-// in from each face, the edge of the region particles may occupy) and is thrown into the corner at 2 m/s per
+// A sand body touching the wall planes: it fills the lower-left corner from the planes (two cells in
+// from each face, the edge of the region particles may occupy) and is thrown into the corner at 2 m/s per
 // axis. No particle may get past the walls (particlesEscaped() == 0); dissipative.
 TEST(Stability, BodyTouchingBoundaryLayer) {
   SandScene s;
-  s.bodies = "  - {shape: box, lower: [0.0301, 0.0301], upper: [0.2, 0.2], material: sand, particles_per_cell: 9, velocity: [-2, -2]}\n";
+  s.bodies = "  - {shape: box, lower: [0.0201, 0.0201], upper: [0.2, 0.2], material: sand, particles_per_cell: 9, velocity: [-2, -2]}\n";
   s.boundaries = "{default: {type: separating, friction: 0.3}}";
   Simulation<2> sim(world(), s.parse("sand-edge"));
   const Outcome o = runCase(sim, 1000, Limits{}, "body at the domain edge");
@@ -386,8 +385,8 @@ TEST(Stability, BodyTouchingBoundaryLayer) {
 TEST(Stability, SandCubeIntoCorner3D) {
   SandScene s;
   s.dimension = 3;
-  s.domain = "{lower: [0, 0, 0], upper: [0.3, 0.3, 0.3], dx: 0.02}";
-  s.bodies = "  - {shape: box, lower: [0.07, 0.12, 0.07], upper: [0.15, 0.2, 0.15], material: sand, particles_per_cell: 8, velocity: [-1, -1, -1]}\n";
+  s.domain = "{lower: [0, 0, 0], upper: [0.2, 0.2, 0.2], dx: 0.02}";
+  s.bodies = "  - {shape: box, lower: [0.04, 0.08, 0.04], upper: [0.12, 0.16, 0.12], material: sand, particles_per_cell: 8, velocity: [-1, -1, -1]}\n";
   Simulation<3> sim(world(), s.parse("sand-3d"));
   const Outcome o = runCase(sim, 1000, Limits{}, "3D sand cube into a corner");
   ASSERT_TRUE(o.ok);

@@ -59,7 +59,7 @@ TEST(SceneValid, MinimalSceneGetsEveryDefault) {
     EXPECT_FALSE(w.temperature);
     EXPECT_FALSE(w.heat_flux);
   }
-  EXPECT_EQ(s.boundary_cells, 2);
+  EXPECT_EQ(s.boundary_cells, 3);  // the quadratic kernel's support
   EXPECT_EQ(s.heat.integrator, "backward_euler");
   EXPECT_EQ(s.heat.transfer, "flip");
   EXPECT_EQ(s.heat.operator_type, "assembled");
