@@ -4,8 +4,8 @@
 // A wall's layer is the `boundaries.cells` node rows nearest its face; they get the wall condition
 // on the grid. The wall plane runs through the innermost of them (cells - 1 cells in, at least one
 // cell, where the stencil still fits), so a particle on the plane takes most of its velocity from
-// walled nodes (quadratic: 7/8). A particle that ends a step beyond the plane is put back on it,
-// with the same condition on its velocity (docs/scene.md, boundaries).
+// walled nodes (quadratic: 7/8). A particle that ends a step beyond the plane is put back on it
+// (docs/scene.md, boundaries).
 #pragma once
 #include "grid/block_grid.hpp"
 #include "scene/scene.hpp"
@@ -48,18 +48,10 @@ struct WallPlanes {
 
   bool inside(const Vec<D>& x) const { return (x.array() >= lower.array()).all() && (x.array() <= upper.array()).all(); }
 
-  // Puts a particle beyond a plane back on it and applies that wall's condition to its velocity.
-  void hold(const Scene& scene, Vec<D>& x, Vec<D>& v) const {
-    for (int a = 0; a < D; ++a) {
-      if (x[a] < lower[a]) {
-        x[a] = lower[a];
-        applyWall<D>(scene.walls[2 * a], Vec<D>::Unit(a), v);
-      } else if (x[a] > upper[a]) {
-        x[a] = upper[a];
-        applyWall<D>(scene.walls[2 * a + 1], -Vec<D>::Unit(a), v);
-      }
-    }
-  }
+  // Puts a particle beyond a plane back on it. Its velocity is left to the grid, whose layer nodes
+  // carry the wall condition: the projection is continuous in x, so runs that differ by round-off
+  // (other rank counts) stay within round-off of each other.
+  void hold(Vec<D>& x) const { x = x.cwiseMax(lower).cwiseMin(upper); }
 };
 
 template <int D>

@@ -80,13 +80,7 @@ Simulation<D>::Simulation(MPI_Comm comm, const Scene& scene)
   long inLayers = 0;
   for (std::size_t p = 0; p < P_.size(); ++p) inLayers += !planes.inside(P_.template as<Vec<D>>(P_.x)[p]);
   CALDERA_MPI(MPI_Allreduce(MPI_IN_PLACE, &inLayers, 1, MPI_LONG, MPI_SUM, comm));
-  if (inLayers > 0) {
-    std::ostringstream os;
-    os << scene.file << ": bodies: " << inLayers << " particles lie inside the wall layers (boundaries.cells = "
-       << scene.boundary_cells << " cells of " << scene.dx << " m); particles must start in";
-    for (int a = 0; a < D; ++a) os << (a ? " x " : " ") << "[" << planes.lower[a] << ", " << planes.upper[a] << "]";
-    throw InputError(os.str());
-  }
+  if (inLayers > 0) throw InputError(bodyBehindWallPlanes(inLayers));
 
   // Initial partition: the space-filling curve over the blocks holding particles, weighted by count.
   partition_ = Partition::spaceFillingCurve(blockWeights(), size_);
@@ -104,6 +98,31 @@ template <int D>
 Simulation<D>::~Simulation() = default;
 
 template <int D>
+std::string Simulation<D>::bodyBehindWallPlanes(long count) const {
+  // Names the first box or sphere that crosses a plane (else the first particles file).
+  const WallPlanes<D> planes(scene_);
+  std::size_t culprit = scene_.bodies.size();
+  for (std::size_t b = 0; b < scene_.bodies.size() && culprit == scene_.bodies.size(); ++b) {
+    const BodySpec& body = scene_.bodies[b];
+    for (int a = 0; a < D && body.shape != "file"; ++a) {
+      const bool sphere = body.shape == "sphere";
+      const double lo = sphere ? body.center[a] - body.radius : body.lower[a];
+      const double hi = sphere ? body.center[a] + body.radius : body.upper[a];
+      if (lo < planes.lower[a] || hi > planes.upper[a]) culprit = b;
+    }
+  }
+  for (std::size_t b = 0; b < scene_.bodies.size() && culprit == scene_.bodies.size(); ++b)
+    if (scene_.bodies[b].shape == "file") culprit = b;
+  std::ostringstream os;
+  os << scene_.file;
+  if (culprit < scene_.bodies.size()) os << ":" << scene_.bodies[culprit].line << ": bodies[" << culprit << "]";
+  os << ": " << count << " particles start behind a wall plane (boundaries.cells = " << scene_.boundary_cells
+     << " node rows of " << scene_.dx << " m); bodies must lie in";
+  for (int a = 0; a < D; ++a) os << (a ? " x " : " ") << "[" << planes.lower[a] << ", " << planes.upper[a] << "]";
+  return os.str();
+}
+
+template <int D>
 int Simulation<D>::ownerOf(const Vec<D>& x) const {
   return partition_.owner(grid_.blockOf(grid_.baseNode(x, kernelWidth())));
 }
@@ -112,7 +131,6 @@ template <int D>
 void Simulation<D>::distribute() {
   auto t = timers_.scope(Stage::Migration);
   Vec<D>* x = P_.template as<Vec<D>>(P_.x);
-  Vec<D>* v = P_.template as<Vec<D>>(P_.v);
   // Particles stay on the fluid side of the wall planes. One that got so far past a plane that its
   // stencil left the lattice (width/2 - 1 cells from a face) is counted: the stability suite asserts
   // that this never happens.
@@ -122,7 +140,7 @@ void Simulation<D>::distribute() {
   std::vector<int> destination(P_.size());
   for (std::size_t p = 0; p < P_.size(); ++p) {
     if ((x[p].array() < lo.array()).any() || (x[p].array() >= hi.array()).any()) ++escaped_;
-    planes.hold(scene_, x[p], v[p]);
+    planes.hold(x[p]);
     destination[p] = ownerOf(x[p]);
   }
   migrated_ += migrate(comm_, P_, destination);

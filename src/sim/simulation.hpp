@@ -93,6 +93,7 @@ class Simulation {
 
  private:
   int kernelWidth() const { return static_cast<int>(scene_.kernel) + 1; }
+  std::string bodyBehindWallPlanes(long count) const;  // the input error for bodies in a wall layer
   int ownerOf(const Vec<D>& x) const;
   void distribute();          // migrate every particle to the owner of its base block
   std::vector<std::pair<BlockKey, double>> blockWeights() const;  // all ranks' blocks with particle counts

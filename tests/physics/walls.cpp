@@ -217,7 +217,13 @@ TEST(Walls, BodyInsideAWallLayerIsAnInputError) {
   t.domain = "{lower: [0, 0], upper: [1, 1], dx: 0.01}";
   t.materials = jelly();
   t.bodies = "  - {shape: box, lower: [0.4, 0.01], upper: [0.5, 0.1], material: jelly}\n";  // rows at 1.25, 1.75 dx
-  EXPECT_THROW(Simulation<2>(PETSC_COMM_SELF, t.parse("in-layer")), InputError);
+  try {
+    Simulation<2> sim(PETSC_COMM_SELF, t.parse("in-layer"));
+    ADD_FAILURE() << "a body behind the floor's wall plane must be an input error";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("in-layer:", 0), 0u) << e.what();
+    EXPECT_NE(std::string(e.what()).find(": bodies[0]: "), std::string::npos) << e.what();
+  }
   t.boundaries = "{cells: 2}";  // the plane at 1 dx
   EXPECT_NO_THROW(Simulation<2>(PETSC_COMM_SELF, t.parse("on-plane")));
 }
