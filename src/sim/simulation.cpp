@@ -227,9 +227,13 @@ double Simulation<D>::stableTimeStep() const {
   const Vec<D>* v = P_.template as<Vec<D>>(P_.v);
   double vmax = 0;
   for (std::size_t p = 0; p < P_.size(); ++p) vmax = std::max(vmax, v[p].squaredNorm());
-  double speed = std::sqrt(vmax) + maxWaveSpeed_, global = 0;
-  if (!std::isfinite(speed)) speed = HUGE_VAL;  // NaN becomes infinity so the reduction sees it
-  CALDERA_MPI(MPI_Allreduce(&speed, &global, 1, MPI_DOUBLE, MPI_MAX, comm_));
+  // The two maxima are reduced separately: max over ranks of (v + c) would depend on whether the
+  // fastest particle and the stiffest one share a rank, and so would dt.
+  double local[2] = {std::sqrt(vmax), maxWaveSpeed_}, most[2];
+  for (double& s : local)
+    if (!std::isfinite(s)) s = HUGE_VAL;  // NaN becomes infinity so the reduction sees it
+  CALDERA_MPI(MPI_Allreduce(local, most, 2, MPI_DOUBLE, MPI_MAX, comm_));
+  const double global = most[0] + most[1];
   if (!std::isfinite(global))
     throw NumericalError("step " + std::to_string(step_) + ", t = " + std::to_string(time_) +
                          ": a particle velocity or wave speed is not finite");
