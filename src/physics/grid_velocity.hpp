@@ -12,7 +12,6 @@
 
 #include <algorithm>
 
-
 namespace caldera {
 
 // Applies a wall condition to a node velocity; n is the inward normal of the wall.

@@ -52,13 +52,14 @@ void transferMomentumToGrid(const BlockGrid<D>& grid, const Particles<D>& P, con
   }
 }
 
-// Linear B-splines: the grid velocity C is taken from (modified update-stress-last, MUSL). A node
-// that only the far edge of a particle's stencil reaches has a tiny mass m_i ~ N_i m_p but the
-// full hat gradient, so its P2G velocity v_i ~ dt V_p tau_p grad N_i / m_i grows without bound as
-// N_i -> 0, and so would C = sum v_i grad N_i^T (round-off stress then blows up in a few steps).
-// Remapped from the updated particles, v*_i = sum N_i m_p (v_p + C_p (x_i - x_p)) / m_i (then the
-// wall conditions) is a weighted mean of particle velocities whatever m_i is, and the affine term
-// keeps it exact for rigid motions. Deposits [m, m v*] per node; v_p = sum N_i v_i from `nodes`.
+// Linear B-splines take C from a grid velocity remapped from the updated particles (modified
+// update-stress-last, MUSL). A node that only the far edge of a particle's stencil reaches has a
+// tiny mass m_i ~ N_i m_p but the full hat gradient, so its P2G velocity v_i ~ dt V_p tau_p
+// grad N_i / m_i grows without bound as N_i -> 0, and so would C = sum v_i grad N_i^T (round-off
+// stress then blows up in a few steps). The remapped v*_i = sum N_i m_p (v_p + C_p (x_i - x_p)) / m_i
+// (then the wall conditions) is a weighted mean of particle velocities whatever m_i is, and the
+// affine term keeps it exact for rigid motions. Deposits [m, m v*] per node; v_p = sum N_i v_i
+// from `nodes`.
 template <int D, class Kernel>
 void remapVelocityToGrid(const BlockGrid<D>& grid, const Particles<D>& P, const MomentumFields<D>& f,
                          const double* nodes, double* remapped) {
