@@ -1,7 +1,16 @@
-// Grid update of the explicit step: v_i = (m v)_i / m_i + dt g, then the wall conditions.
+// Grid update of the explicit step: v_i = (m v)_i / m_i + dt g, then the wall conditions; and the
+// wall planes that particles are kept behind.
+//
+// A wall's layer is the `boundaries.cells` node rows nearest its face; they get the wall condition
+// on the grid. The wall plane runs through the innermost of them (cells - 1 cells in, at least one
+// cell, where the stencil still fits), so a particle on the plane takes most of its velocity from
+// walled nodes (quadratic: 7/8). A particle that ends a step beyond the plane is put back on it
+// (docs/scene.md, boundaries).
 #pragma once
 #include "grid/block_grid.hpp"
 #include "scene/scene.hpp"
+
+#include <algorithm>
 
 namespace caldera {
 
@@ -20,6 +29,29 @@ inline void applyWall(const WallSpec& wall, const Vec<D>& n, Eigen::Ref<Vec<D>> 
     v *= vt > -wall.friction * vn ? 1 + wall.friction * vn / vt : 0.0;
   }
 }
+
+// The fluid side of the walls, per axis: [lower, upper]. On either plane a particle's stencil lies
+// inside the lattice for every kernel (one cell from the top, the floor() of the cubic stencil's
+// base needs a 1e-3 dx margin).
+template <int D>
+struct WallPlanes {
+  Vec<D> lower, upper;
+
+  explicit WallPlanes(const Scene& scene) {
+    const int cells = std::max(scene.boundary_cells - 1, 1);
+    for (int a = 0; a < D; ++a) {
+      lower[a] = scene.lower[a] + cells * scene.dx;
+      upper[a] = scene.upper[a] - (cells + (cells == 1 ? 1e-3 : 0)) * scene.dx;
+    }
+  }
+
+  bool inside(const Vec<D>& x) const { return (x.array() >= lower.array()).all() && (x.array() <= upper.array()).all(); }
+
+  // Puts a particle beyond a plane back on it. Its velocity is left to the grid, whose layer nodes
+  // carry the wall condition: the projection is continuous in x, so runs that differ by round-off
+  // (other rank counts) stay within round-off of each other.
+  void hold(Vec<D>& x) const { x = x.cwiseMax(lower).cwiseMin(upper); }
+};
 
 template <int D>
 void updateGridVelocity(const BlockGrid<D>& grid, const Scene& scene, const Vec<D>& gravity, double dt,

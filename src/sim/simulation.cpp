@@ -111,6 +111,13 @@ Simulation<D>::Simulation(MPI_Comm comm, const Scene& scene) : Simulation(comm, 
     Mat<D>* F = P_.template as<Mat<D>>(mechanics_->F);
     for (std::size_t p = 0; p < P_.size(); ++p) F[p].setIdentity();
   }
+  // A body reaching into a wall layer would be pushed out onto the wall plane at the first step.
+  const WallPlanes<D> planes(scene_);
+  long inLayers = 0;
+  for (std::size_t p = 0; p < P_.size(); ++p) inLayers += !planes.inside(P_.template as<Vec<D>>(P_.x)[p]);
+  CALDERA_MPI(MPI_Allreduce(MPI_IN_PLACE, &inLayers, 1, MPI_LONG, MPI_SUM, comm_));
+  if (inLayers > 0) throw InputError(bodyBehindWallPlanes(inLayers));
+
   setUp();
   if (mechanics_) updateStress();
   if (scene_.write_output) writer_ = std::make_unique<FrameWriter<D>>(comm_, scene_.output_directory);
@@ -134,6 +141,31 @@ template <int D>
 Simulation<D>::~Simulation() = default;
 
 template <int D>
+std::string Simulation<D>::bodyBehindWallPlanes(long count) const {
+  // Names the first box or sphere that crosses a plane (else the first particles file).
+  const WallPlanes<D> planes(scene_);
+  std::size_t culprit = scene_.bodies.size();
+  for (std::size_t b = 0; b < scene_.bodies.size() && culprit == scene_.bodies.size(); ++b) {
+    const BodySpec& body = scene_.bodies[b];
+    for (int a = 0; a < D && body.shape != "file"; ++a) {
+      const bool sphere = body.shape == "sphere";
+      const double lo = sphere ? body.center[a] - body.radius : body.lower[a];
+      const double hi = sphere ? body.center[a] + body.radius : body.upper[a];
+      if (lo < planes.lower[a] || hi > planes.upper[a]) culprit = b;
+    }
+  }
+  for (std::size_t b = 0; b < scene_.bodies.size() && culprit == scene_.bodies.size(); ++b)
+    if (scene_.bodies[b].shape == "file") culprit = b;
+  std::ostringstream os;
+  os << scene_.file;
+  if (culprit < scene_.bodies.size()) os << ":" << scene_.bodies[culprit].line << ": bodies[" << culprit << "]";
+  os << ": " << count << " particles start behind a wall plane (boundaries.cells = " << scene_.boundary_cells
+     << " node rows of " << scene_.dx << " m); bodies must lie in";
+  for (int a = 0; a < D; ++a) os << (a ? " x " : " ") << "[" << planes.lower[a] << ", " << planes.upper[a] << "]";
+  return os.str();
+}
+
+template <int D>
 int Simulation<D>::ownerOf(const Vec<D>& x) const {
   return partition_.owner(grid_.blockOf(grid_.baseNode(x, kernelWidth())));
 }
@@ -142,16 +174,16 @@ template <int D>
 std::vector<int> Simulation<D>::distribute() {
   auto t = timers_.scope(Stage::Migration);
   Vec<D>* x = P_.template as<Vec<D>>(P_.x);
-  // The walls keep particles inside; should one get past them, it is held at the last position
-  // its stencil fits in (and counted: the stability suite asserts that this never happens).
-  const Vec<D> lo = lattice_.lower.array() + lattice_.dx;
-  const Vec<D> hi = toVec<D>(scene_.upper).array() - 1.001 * lattice_.dx;
+  // Particles stay on the fluid side of the wall planes. One that got so far past a plane that its
+  // stencil left the lattice (width/2 - 1 cells from a face) is counted: the stability suite asserts
+  // that this never happens.
+  const WallPlanes<D> planes(scene_);
+  const double reach = (0.5 * kernelWidth() - 1) * lattice_.dx;
+  const Vec<D> lo = lattice_.lower.array() + reach, hi = toVec<D>(scene_.upper).array() - reach;
   std::vector<int> destination(P_.size());
   for (std::size_t p = 0; p < P_.size(); ++p) {
-    if ((x[p].array() < lo.array()).any() || (x[p].array() > hi.array()).any()) {
-      x[p] = x[p].cwiseMax(lo).cwiseMin(hi);
-      ++escaped_;
-    }
+    if ((x[p].array() < lo.array()).any() || (x[p].array() >= hi.array()).any()) ++escaped_;
+    planes.hold(x[p]);
     destination[p] = ownerOf(x[p]);
   }
   const MigrationReport m = migrate(comm_, P_, destination);
@@ -260,11 +292,13 @@ double Simulation<D>::stableTimeStep() const {
     }
     if (theta) probe += theta[p];
   }
-  // Reduced together: the CFL speed and, negated so that MAX finds the smallest, 4 id + field of
-  // the first non-finite value (found by a second pass only when the probe says there is one).
+  // Reduced together: the fastest particle, the stiffest one (separately: max over ranks of v + c
+  // would depend on whether they share a rank, and so would dt) and, negated so that MAX finds the
+  // smallest, 4 id + field of the first non-finite value (found by a second pass only when the
+  // probe says there is one).
   enum Bad { Position, Velocity, WaveSpeed, Temperature };
   static const char* kBadNames[] = {"position", "velocity", "wave_speed", "temperature"};
-  double local[2] = {std::sqrt(v2max) + cmax, -HUGE_VAL}, global[2];
+  double local[3] = {std::sqrt(v2max), cmax, -HUGE_VAL}, global[3];
   if (!std::isfinite(probe)) {
     const double* id = P_.data(P_.id);
     for (std::size_t p = 0; p < P_.size(); ++p) {
@@ -273,12 +307,12 @@ double Simulation<D>::stableTimeStep() const {
                       : c && !std::isfinite(c[p])               ? WaveSpeed
                       : theta && !std::isfinite(theta[p])       ? Temperature
                                                                 : -1;
-      if (bad >= 0) local[1] = std::max(local[1], -(4 * id[p] + bad));
+      if (bad >= 0) local[2] = std::max(local[2], -(4 * id[p] + bad));
     }
   }
-  CALDERA_MPI(MPI_Allreduce(local, global, 2, MPI_DOUBLE, MPI_MAX, comm_));
-  if (global[1] > -HUGE_VAL) {
-    const double key = -global[1];
+  CALDERA_MPI(MPI_Allreduce(local, global, 3, MPI_DOUBLE, MPI_MAX, comm_));
+  if (global[2] > -HUGE_VAL) {
+    const double key = -global[2];
     const long id = static_cast<long>(std::floor(key / 4));
     const int field = static_cast<int>(key - 4.0 * id);
     throw NumericalError("step " + std::to_string(step_) + ", t = " + std::to_string(time_) + ": particle " +
@@ -286,7 +320,8 @@ double Simulation<D>::stableTimeStep() const {
                          (field == WaveSpeed ? " (its deformation gradient or stress went bad)" : ""));
   }
   if (!mechanics_) return scene_.heat.dt > 0 ? scene_.heat.dt : scene_.dt_max;
-  return std::min(scene_.dt_max, global[0] > 0 ? scene_.cfl * scene_.dx / global[0] : scene_.dt_max);
+  const double speed = global[0] + global[1];
+  return std::min(scene_.dt_max, speed > 0 ? scene_.cfl * scene_.dx / speed : scene_.dt_max);
 }
 
 template <int D>
@@ -321,7 +356,16 @@ void Simulation<D>::step(double dt) {
         grid_.copyOwnersToGhosts(momentum_.data(), D + 1);
       }
       auto t = timers_.scope(Stage::G2P);
-      transferVelocityToParticles<D, Kernel>(grid_, P_, *mechanics_, dt, momentum_.data());
+      if constexpr (Kernel::mls) {
+        transferVelocityToParticles<D, Kernel>(grid_, P_, *mechanics_, dt, momentum_.data());
+      } else {  // linear B-splines: C from the remapped grid velocity (momentum_transfer.hpp)
+        remapped_.assign(momentum_.size(), 0.0);
+        remapVelocityToGrid<D, Kernel>(grid_, P_, *mechanics_, momentum_.data(), remapped_.data());
+        grid_.sumGhostsToOwners(remapped_.data(), D + 1);
+        updateGridVelocity<D>(grid_, scene_, Vec<D>::Zero(), 0.0, remapped_.data());
+        grid_.copyOwnersToGhosts(remapped_.data(), D + 1);
+        transferVelocityToParticles<D, Kernel>(grid_, P_, *mechanics_, dt, momentum_.data(), remapped_.data());
+      }
     }
   });
   time_ += dt;

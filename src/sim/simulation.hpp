@@ -116,7 +116,7 @@ class Simulation {
   // counting a rebalance, which may move blocks anywhere).
   const std::vector<int>& migrationPeers() const { return migrationPeers_; }
   const Partition& partition() const { return partition_; }
-  // Particles that reached the domain edge and were held back (local count).
+  // Particles that got so far past a wall plane that their stencil left the lattice (local count).
   std::size_t particlesEscaped() const { return escaped_; }
   // The stage summary table (rank 0 prints it).
   std::string summary() const;
@@ -126,6 +126,7 @@ class Simulation {
   Simulation(MPI_Comm comm, const Scene& scene, Blank);  // fields registered, no particles yet
   void setUp();               // partition, grid and heat solver for the particles held
   int kernelWidth() const { return static_cast<int>(scene_.kernel) + 1; }
+  std::string bodyBehindWallPlanes(long count) const;  // the input error for bodies in a wall layer
   int ownerOf(const Vec<D>& x) const;
   std::vector<int> distribute();  // migrate every particle to the owner of its base block; the peers
   void partitionAndDistribute();  // the first partition of particles that are anywhere
@@ -152,6 +153,7 @@ class Simulation {
   // mechanics (present only with the mechanics effect)
   std::optional<MomentumFields<D>> mechanics_;
   std::vector<double> momentum_;  // grid [m, mv] per node
+  std::vector<double> remapped_;  // linear B-splines: grid [m, m v*] remapped from the particles
   FieldId plasticStrain_ = -1, returnCase_ = -1;
   FieldId waveSpeed_ = -1;   // per particle, from the current state (sets dt)
   PlasticityReport plasticityReport_;

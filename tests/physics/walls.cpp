@@ -5,9 +5,14 @@
 //   - a sticky floor stops it (the block only rocks in place);
 //   - a separating floor lets a body launched upward leave at its speed and takes no momentum;
 //     slip and sticky floors take momentum from it (they act on the nodes of the wall layer);
-//   - a block dropped onto a separating floor: no particle ever gets below the floor's wall layer
-//     (no particle reaches the clamp at lower + dx: particlesEscaped() == 0), min y is reported.
+//   - a block dropped onto a floor of each type: after every step every particle is on the fluid
+//     side of the floor's wall plane (y >= 2 dx: the default 3-row layer of the quadratic kernel,
+//     nodes 0, 1, 2), none got out of the grid (particlesEscaped() == 0), and the
+//     block reached the plane;
+//   - the default layer is the kernel's support: 2, 3, 4 node rows for linear, quadratic, cubic;
+//   - a body that starts inside a wall layer is an input error.
 #include "../support/mechanics_scenes.hpp"
+#include "core/error.hpp"
 
 #include <gtest/gtest.h>
 #include <petscsys.h>
@@ -30,6 +35,8 @@ Scene blockScene(const std::string& floor, bool gravity, const std::string& body
   t.boundaries = "{default: {type: slip}, y_lower: " + floor + "}";
   return t.parse("walls");
 }
+
+constexpr double kPlane = 0.02;  // the floor's wall plane: through node row 2 (dx = 0.01)
 
 const char* kSlider = "  - {shape: box, lower: [0.2, 0.02], upper: [0.3, 0.07], material: jelly, particles_per_cell: 4, velocity: [1.0, 0]}\n";
 
@@ -94,7 +101,7 @@ TEST(Walls, CoulombFrictionDeceleratesAtMuG) {
     EXPECT_LT(std::abs(end.v[0]), 0.02) << "still sliding after the stopping time";
     EXPECT_GT(end.x[0] - 0.25, 0.9 * 0.5 / (muf * kG)) << "stopped too early";
     EXPECT_LT(end.x[0] - 0.25, 1.1 * 0.5 / (muf * kG)) << "slid too far";
-    EXPECT_GT(end.ymin, 0.015) << "sank into the floor";
+    EXPECT_GE(end.ymin, kPlane) << "sank into the floor";
     EXPECT_EQ(sim.particlesEscaped(), 0u);
   }
 }
@@ -129,8 +136,8 @@ TEST(Walls, StickyFloorStopsTheBlock) {
   }
   std::printf("sticky: max centroid excursion %.5f m in 0.2 s (free sliding: 0.2 m), bottom row moved <= %.2e m\n",
               centroid, bottomMoved);
-  // (The bottom row sits at 2.25 dx, just above the 2-node wall layer, so it rocks with the block:
-  // its excursion is printed, not asserted.)
+  // (The bottom row sits at 2.25 dx, just above the wall plane, so it takes a quarter of its
+  // velocity from free nodes and rocks with the block: its excursion is printed, not asserted.)
   EXPECT_LT(centroid, 0.02) << "a sticky floor must stop the block (free sliding: 0.2 m)";
   EXPECT_EQ(sim.particlesEscaped(), 0u);
 }
@@ -146,7 +153,7 @@ Mean launch(const std::string& floor, double end) {
   return mean(sim);
 }
 
-// Walls act on grid nodes (the boundary_cells = 2 layer), so a slip or sticky floor grips only the
+// Walls act on grid nodes (the default 3-row layer), so a slip or sticky floor grips only the
 // part of a body's stencils that reaches the layer: it cannot hold a body launched away from it,
 // but it takes momentum from it, while a separating floor takes none.
 TEST(Walls, SeparatingFloorLetsGo) {
@@ -182,14 +189,43 @@ TEST(Walls, NoParticleBelowTheFloor) {
       const Mean m = mean(sim);
       ymin = std::min(ymin, m.ymin);
       lowestCentroid = std::min(lowestCentroid, m.x[1]);
-      ASSERT_GT(ymin, 0.01) << floor << ": a particle got below the floor at t = " << time;
+      ASSERT_GE(ymin, kPlane) << floor << ": a particle ended a step inside the floor's wall layer at t = " << time;
     }
     EXPECT_EQ(sim.particlesEscaped(), 0u) << floor;
     const Mean end = mean(sim);
-    std::printf("drop on %s: lowest particle y %.5f (floor layer 2 dx = 0.02), lowest centroid %.4f, centroid %.4f at 0.5 s\n",
+    std::printf("drop on %s: lowest particle y %.5f (wall plane 2 dx = 0.02), lowest centroid %.4f, centroid %.4f at 0.5 s\n",
                 floor, ymin, lowestCentroid, end.x[1]);
-    EXPECT_LT(ymin, 0.025) << "the block should have reached the floor";
+    EXPECT_LT(ymin, kPlane + 0.005) << "the block should have reached the floor";
   }
+}
+
+TEST(Walls, DefaultLayerIsTheKernelSupport) {
+  for (int order = 1; order <= 3; ++order) {
+    SceneText t;
+    t.dimension = 2;
+    t.kernel = order;
+    t.domain = "{lower: [0, 0], upper: [1, 1], dx: 0.01}";
+    t.materials = jelly();
+    t.bodies = "  - {shape: box, lower: [0.4, 0.4], upper: [0.5, 0.5], material: jelly}\n";
+    EXPECT_EQ(t.parse("layer").boundary_cells, order + 1) << "kernel order " << order;
+  }
+}
+
+TEST(Walls, BodyInsideAWallLayerIsAnInputError) {
+  SceneText t;
+  t.dimension = 2;
+  t.domain = "{lower: [0, 0], upper: [1, 1], dx: 0.01}";
+  t.materials = jelly();
+  t.bodies = "  - {shape: box, lower: [0.4, 0.01], upper: [0.5, 0.1], material: jelly}\n";  // rows at 1.25, 1.75 dx
+  try {
+    Simulation<2> sim(PETSC_COMM_SELF, t.parse("in-layer"));
+    ADD_FAILURE() << "a body behind the floor's wall plane must be an input error";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("in-layer:", 0), 0u) << e.what();
+    EXPECT_NE(std::string(e.what()).find(": bodies[0]: "), std::string::npos) << e.what();
+  }
+  t.boundaries = "{cells: 2}";  // the plane at 1 dx
+  EXPECT_NO_THROW(Simulation<2>(PETSC_COMM_SELF, t.parse("on-plane")));
 }
 
 }  // namespace

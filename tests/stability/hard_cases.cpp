@@ -1,8 +1,10 @@
 // Stability suite: whole simulations of hard cases, run on 1 and 2 ranks (label `stability`).
 // Every case asserts, at regular checkpoints and at the end of the run:
 //   - no NaN or Inf in any particle field (every field the scene allocates, on every rank);
-//   - no particle outside the domain, and particlesEscaped() summed over ranks == 0 (the clamp at
-//     one cell from the walls never had to hold a particle back);
+//   - no particle outside the domain, and particlesEscaped() summed over ranks == 0 (no particle
+//     got so far past a wall plane that its stencil left the grid);
+//   - after every step, no particle inside a wall layer: every particle is on the fluid side of the
+//     wall planes, max(boundaries.cells - 1, 1) cells in from each face (docs/scene.md, boundaries);
 //   - no NumericalError (a non-finite velocity / wave speed, a heat KSP solve that failed);
 //   - energy: in dissipative scenes the total energy E = kinetic + potential + elastic (+ thermal)
 //     never exceeds E_0 (1 + rel) + abs, with rel and abs stated per case. Potential energy is
@@ -106,6 +108,24 @@ template <int D> std::string str(const Vec<D>& v) {
   return os.str();
 }
 
+// Particles inside a wall layer (global count): beyond a wall plane, max(cells - 1, 1) cells in from
+// a domain face.
+template <int D>
+long insideWallLayers(const Simulation<D>& sim) {
+  const auto& P = sim.particles();
+  const Vec<D>* x = P.template as<Vec<D>>(P.x);
+  const Scene& s = sim.scene();
+  const double depth = std::max(s.boundary_cells - 1, 1) * s.dx;
+  long in = 0;
+  for (std::size_t p = 0; p < P.size(); ++p)
+    for (int a = 0; a < D; ++a)
+      if (x[p][a] < s.lower[a] + depth || x[p][a] > s.upper[a] - depth) {
+        ++in;
+        break;
+      }
+  return globalSum(in);
+}
+
 // The checks of one moment of the run; false when one failed (identically on every rank).
 template <int D>
 bool checkNow(const Simulation<D>& sim, const Limits& lim, Outcome& o, const char* name) {
@@ -118,7 +138,7 @@ bool checkNow(const Simulation<D>& sim, const Limits& lim, Outcome& o, const cha
   o.minY = std::min(o.minY, lo[1]);
   EXPECT_EQ(out, 0) << name << ": particles outside the domain at step " << sim.steps();
   const long escaped = globalSum(static_cast<long>(sim.particlesEscaped()));
-  EXPECT_EQ(escaped, 0) << name << ": particles reached the domain clamp (one cell from the walls) by step "
+  EXPECT_EQ(escaped, 0) << name << ": particles got past a wall plane out of the grid by step "
                         << sim.steps() << " (t = " << sim.time() << "); particle bounding box " << str<D>(lo) << " - "
                         << str<D>(hi) << ", domain dx " << sim.scene().dx;
   const Totals t = sim.totals();
@@ -156,6 +176,13 @@ Outcome runCase(Simulation<D>& sim, long steps, const Limits& lim, const char* n
       const double dt = fixedDt > 0 ? fixedDt : sim.stableTimeStep();
       sim.step(dt);
       o.steps = n;
+      const long inLayers = insideWallLayers(sim);
+      if (inLayers > 0) {
+        ADD_FAILURE() << name << ": " << inLayers << " particles inside the wall layers after step " << n
+                      << " (t = " << sim.time() << ")";
+        o.ok = false;
+        return o;
+      }
       if (afterStep) afterStep(sim);
       if (n % lim.every == 0 || n == steps || (endTime > 0 && sim.time() >= endTime)) {
         if (!checkNow(sim, lim, o, name)) {
@@ -272,18 +299,12 @@ TEST(Stability, SandUnderHundredTimesGravity) {
 }
 
 // Friction angle 0 degrees: the column flows out like a (dissipative) fluid along a frictionless
-// separating floor. Dissipative: E <= E_0 (1 + 1e-3).
-//
-// DISABLED: a known solver defect, not a tolerance. With the default wall layer (boundaries.cells =
-// 2: grid nodes 0 and 1 get the wall condition) two particles of the bottom row are pushed through
-// the floor's layer and reach the clamp at y = dx at step 1770 (t = 0.340 s) on 1 rank; nothing
-// becomes non-finite and the energy does not grow. Cause: a particle in [dx, 1.5 dx) still takes
-// ~18 % of its quadratic-kernel weight from node 2, which is free and carries the downward velocity of
-// the column; sand with no shear strength keeps pressing the bottom row down, so it creeps into the
-// clamp. A 3-cell layer (next test) keeps every particle above 1.9 dx. The fix belongs in the
-// solver (a wall layer of at least the kernel's support, or projecting the particle velocity at
-// the wall), not in this test.
-TEST(Stability, DISABLED_FrictionAngleZeroDefaultWallLayer) {
+// separating floor, pressing its bottom row down all along the run-out. Dissipative:
+// E <= E_0 (1 + 1e-3), and (runCase) no particle inside a wall layer after any step.
+// With the former default (a 2-row layer, nodes 0 and 1, and no wall plane) a film of the bottom
+// row slid inside the layer: a particle in [dx, 1.5 dx) took ~18 % of its weight from the free
+// node 2, and two particles crept down to the clamp at y = dx by step 1770.
+TEST(Stability, FrictionAngleZeroDefaultWallLayer) {
   SandScene s;
   s.materials = sandMaterial("unilateral_quartic", 1.0e6, 0.3, 0);
   s.bodies = kColumnOnFloor;
@@ -293,14 +314,15 @@ TEST(Stability, DISABLED_FrictionAngleZeroDefaultWallLayer) {
   ASSERT_TRUE(o.ok);
 }
 
-// The same with a 3-cell wall layer (boundaries.cells: 3): no particle reaches the clamp.
-TEST(Stability, FrictionAngleZeroThreeCellWalls) {
+// The same with that 2-row layer (boundaries.cells: 2, the wall plane at y = dx): the plane holds
+// every particle.
+TEST(Stability, FrictionAngleZeroTwoRowWalls) {
   SandScene s;
   s.materials = sandMaterial("unilateral_quartic", 1.0e6, 0.3, 0);
   s.bodies = kColumnOnFloor;
-  s.boundaries = "{default: {type: separating, friction: 0.0}, cells: 3}";
-  Simulation<2> sim(world(), s.parse("sand-phi0-3"));
-  const Outcome o = runCase(sim, 2000, Limits{}, "friction angle 0, 3-cell walls");
+  s.boundaries = "{default: {type: separating, friction: 0.0}, cells: 2}";
+  Simulation<2> sim(world(), s.parse("sand-phi0-2"));
+  const Outcome o = runCase(sim, 2000, Limits{}, "friction angle 0, 2-row walls");
   ASSERT_TRUE(o.ok);
 }
 
@@ -347,12 +369,12 @@ TEST(Stability, VeryStiffSandMu1e9) {
   ASSERT_TRUE(o.ok);
 }
 
-// A sand body touching the boundary layer: it fills the lower-left corner from one cell off each
-// wall (the edge of the region particles may occupy) and is thrown into the corner at 2 m/s per
+// A sand body touching the wall planes: it fills the lower-left corner from the planes (two cells in
+// from each face, the edge of the region particles may occupy) and is thrown into the corner at 2 m/s per
 // axis. No particle may get past the walls (particlesEscaped() == 0); dissipative.
 TEST(Stability, BodyTouchingBoundaryLayer) {
   SandScene s;
-  s.bodies = "  - {shape: box, lower: [0.0101, 0.0101], upper: [0.2, 0.2], material: sand, particles_per_cell: 9, velocity: [-2, -2]}\n";
+  s.bodies = "  - {shape: box, lower: [0.0201, 0.0201], upper: [0.2, 0.2], material: sand, particles_per_cell: 9, velocity: [-2, -2]}\n";
   s.boundaries = "{default: {type: separating, friction: 0.3}}";
   Simulation<2> sim(world(), s.parse("sand-edge"));
   const Outcome o = runCase(sim, 1000, Limits{}, "body at the domain edge");
@@ -364,7 +386,7 @@ TEST(Stability, SandCubeIntoCorner3D) {
   SandScene s;
   s.dimension = 3;
   s.domain = "{lower: [0, 0, 0], upper: [0.2, 0.2, 0.2], dx: 0.02}";
-  s.bodies = "  - {shape: box, lower: [0.03, 0.08, 0.03], upper: [0.11, 0.16, 0.11], material: sand, particles_per_cell: 8, velocity: [-1, -1, -1]}\n";
+  s.bodies = "  - {shape: box, lower: [0.04, 0.08, 0.04], upper: [0.12, 0.16, 0.12], material: sand, particles_per_cell: 8, velocity: [-1, -1, -1]}\n";
   Simulation<3> sim(world(), s.parse("sand-3d"));
   const Outcome o = runCase(sim, 1000, Limits{}, "3D sand cube into a corner");
   ASSERT_TRUE(o.ok);
