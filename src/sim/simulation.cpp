@@ -120,14 +120,12 @@ Simulation<D>::Simulation(MPI_Comm comm, const Scene& scene) : Simulation(comm, 
 
   setUp();
   if (mechanics_) updateStress();
-  if (scene_.write_output) writer_ = std::make_unique<FrameWriter<D>>(comm_, scene_.output_directory);
 }
 
 template <int D>
 Simulation<D>::Simulation(MPI_Comm comm, const Scene& scene, const std::string& checkpoint)
     : Simulation(comm, scene, Blank{}) {
   restore(checkpoint);
-  if (scene_.write_output) writer_ = std::make_unique<FrameWriter<D>>(comm_, scene_.output_directory);
 }
 
 template <int D>
@@ -586,7 +584,7 @@ bool Simulation<D>::run(std::ostream& out) {
   if (heat_ && heat_->operatorMatrix(grid_, 1, 1, scene_.dt_max))
     CALDERA_PETSC_AS(NumericalError, KSPSetUp(heat_->solver()));
   refuseUnusedOptions(false);
-  if (scene_.write_output && !writer_) writer_ = std::make_unique<FrameWriter<D>>(comm_, scene_.output_directory);
+  if (scene_.write_output) writer_ = std::make_unique<FrameWriter<D>>(comm_, scene_.output_directory);
   if (step_ == 0) writeFrame(0);
   const int firstFrame = frame_ + 1;
   const long firstStepOfRun = step_;
