@@ -7,6 +7,8 @@
 // Per step: P2G of energy -> theta_i^n -> right-hand side -> KSP solve -> G2P (PIC/FLIP/blend).
 #include "heat/heat_conduction.hpp"
 
+#include "heat/bdf2.hpp"
+
 #include "core/error.hpp"
 #include "core/petsc_check.hpp"
 #include "transfer/stencil.hpp"
@@ -502,10 +504,12 @@ struct HeatConduction<D>::Impl {
     if (rebuild) incrementValid = stateValid = false;
     const bool persistent = stateValid && flipWeight == 1;
 
-    // Integrator of this step. BDF2 starts (and restarts after a dt change) with backward Euler.
-    const bool bdf2 = integrator == Integrator::BDF2 && haveHistory && dt == lastDt;
+    // Integrator of this step. BDF2 starts with backward Euler and takes variable-step weights
+    // from the ratio to the last dt (bdf2.hpp).
+    const Bdf2Weights w = Bdf2Weights::of(dt / lastDt, integrator == Integrator::BDF2 && haveHistory);
+    const bool bdf2 = w.secondOrder();
     const bool cn = integrator == Integrator::CrankNicolson;
-    const double cM = bdf2 ? 1.5 : 1.0, cH = cn ? 0.5 : 1.0;
+    const double cM = w.next, cH = cn ? 0.5 : 1.0;
 
     // P2G of the energy: theta_i^n = sum m c N theta_p / M_i. BDF2's theta_i^{n-1} is theta_i^n
     // minus the last nodal increment while the grid is unchanged; after a rebuild it is the P2G of
@@ -538,7 +542,7 @@ struct HeatConduction<D>::Impl {
 
     // Right-hand side on free owned nodes.
     //   BE:   M/dt theta^n                         + h - H_FD theta_D
-    //   BDF2: M/dt (2 theta^n - theta^{n-1}/2)     + h - H_FD theta_D
+    //   BDF2: M/dt ((1+w) theta^n - w^2/(1+w) theta^{n-1}) + h - H_FD theta_D
     //   CN:   M/dt theta^n - H_FF theta^n / 2      + h - H_FD theta_D
     std::vector<double> half;
     if (cn) {
@@ -558,11 +562,11 @@ struct HeatConduction<D>::Impl {
       for (PetscInt k = 0; k < nLocal; ++k) {
         const PetscInt i = freeOwned[k];
         double r = source[i] - lift[i];
-        if (bdf2) r += M[i] / dt * (2 * theta[i] - 0.5 * thetaPrev[i]);
+        if (bdf2) r += M[i] / dt * (w.current * theta[i] - w.previous * thetaPrev[i]);
         else r += M[i] / dt * theta[i];
         if (cn) r -= 0.5 * half[i];
         bv[k] = r;
-        xv[k] = bdf2 ? 2 * theta[i] - thetaPrev[i] : theta[i];  // extrapolated first guess
+        xv[k] = bdf2 ? w.extrapolate(theta[i], thetaPrev[i]) : theta[i];  // extrapolated first guess
       }
       CALDERA_PETSC(VecRestoreArray(b, &bv));
       CALDERA_PETSC(VecRestoreArray(x, &xv));

@@ -20,6 +20,27 @@ double mode(const Vec<D>& x, double t) {
 
 // Runs to time tEnd in `steps` steps on cells of size dx; returns the relative L2 particle error
 // against the analytic mode, or against `reference` (same particles) when given.
+// Same, with the time steps given one by one (they sum to tEnd).
+template <int D>
+double runSteps(double dx, const std::vector<double>& dts, const std::string& integrator,
+                std::vector<double>* out = nullptr, int order = 2) {
+  Scene s = scene(D, Vector(D, -0.25), Vector(D, 1.25), dx, order, {{1.0, 1.0, 1.0}});
+  s.heat.integrator = integrator;
+  s.heat.transfer = "flip";
+  HeatRun<D> r(PETSC_COMM_WORLD, s);
+  addBox<D>(r.comm, r.body, s, Vec<D>::Zero(), Vec<D>::Ones(), 2, [](const Vec<D>&) { return 0; },
+            [](const Vec<D>& x) { return mode<D>(x, 0); });
+  r.start();
+  PetscOptionsSetValue(nullptr, "-heat_ksp_rtol", "1e-13");
+  double t = 0;
+  for (std::size_t n = 0; n < dts.size(); ++n) {
+    r.step(dts[n], static_cast<long>(n), n == 0);
+    t += dts[n];
+  }
+  if (out) out->assign(r.theta(), r.theta() + r.size());
+  return r.error([&](const Vec<D>& x) { return mode<D>(x, t); });
+}
+
 template <int D>
 double run(double dx, int steps, double tEnd, const std::string& integrator, std::vector<double>* out = nullptr,
            const std::vector<double>* reference = nullptr, int order = 2) {
@@ -102,5 +123,34 @@ void time(double dx, const std::vector<int>& steps, double tolerance) {
 
 TEST(HeatConvergence, Time2D) { time<2>(1.0 / 16, {5, 10, 20, 40, 80}, 0.2); }
 TEST(HeatConvergence, Time3D) { time<3>(1.0 / 8, {5, 10, 20, 40}, 0.25); }
+
+// BDF2 with a dt that changes every step: dt alternates between 1.3 h and 0.7 h (ratios 1.86 and
+// 0.54), the cosine mode's analytic initial state. The error against a constant-step BDF2
+// reference of 2560 steps (same grid, so the space error cancels) must fall at second order.
+// Backward Euler restarts after every dt change would make this first order.
+TEST(HeatConvergence, TimeVariableStepBdf2) {
+  constexpr int D = 2;
+  const double dx = 1.0 / 16, tEnd = 1.0 / (D * kPi * kPi);
+  std::vector<double> reference;
+  run<D>(dx, 2560, tEnd, "bdf2", &reference);
+  std::vector<double> err;
+  for (int steps : {10, 20, 40, 80}) {
+    std::vector<double> dts(steps), sol;
+    for (int n = 0; n < steps; ++n) dts[n] = tEnd / steps * (n % 2 == 0 ? 1.3 : 0.7);
+    runSteps<D>(dx, dts, "bdf2", &sol);
+    double e = 0, norm = 0;
+    for (std::size_t p = 0; p < sol.size(); ++p) {
+      e += std::pow(sol[p] - reference[p], 2);
+      norm += std::pow(reference[p], 2);
+    }
+    err.push_back(std::sqrt(e / norm));
+    std::printf("variable-step BDF2, %d steps: relative L2 difference to the reference %.3e\n", steps, err.back());
+  }
+  for (std::size_t k = 1; k < err.size(); ++k) {
+    const double p = order(err[k - 1], err[k], 2.0);
+    std::printf("variable-step BDF2 observed time order %.2f\n", p);
+    EXPECT_NEAR(p, 2.0, 0.2);
+  }
+}
 
 }  // namespace caldera
