@@ -99,6 +99,8 @@ struct HeatConduction<D>::Impl {
   bool stateValid = false;
   bool haveHistory = false;
   double lastDt = 0;
+  HeatHistory restored;  // from a checkpoint, until the first step has (re)built the geometry
+  bool pendingRestore = false;
 
   Impl(MPI_Comm c, const Scene& s, Particles<D>& p, FieldId t) : comm(c), scene(s), P(p), T(t) {
     CALDERA_MPI(MPI_Comm_rank(comm, &rank));
@@ -502,6 +504,8 @@ struct HeatConduction<D>::Impl {
     if (rebuild) geometry<K>(g);
     rep.reassembled = rebuild;
     if (rebuild) incrementValid = stateValid = false;
+    if (pendingRestore && !moved && restored.nodal) takeRestoredNodes(P.data(T));
+    pendingRestore = false;
     const bool persistent = stateValid && flipWeight == 1;
 
     // Integrator of this step. BDF2 starts with backward Euler and takes variable-step weights
@@ -639,6 +643,51 @@ struct HeatConduction<D>::Impl {
     return rep;
   }
 
+  std::int64_t globalNode(std::size_t i) const {
+    const IVec<D> c = grid->nodeCoords(i);
+    std::int64_t k = 0;
+    for (int a = D - 1; a >= 0; --a) k = k * grid->lattice().nodes[a] + c[a];
+    return k;
+  }
+
+  // theta^n of the next step on an unchanged grid: the nodal state plus the P2G of what other
+  // effects did to theta_p since our G2P, summed exactly as step() sums it.
+  template <class K>
+  std::vector<double> nextNodalState() const {
+    std::vector<double> n(L, 0.0);
+    const Vec<D>* xp = P.template as<Vec<D>>(P.x);
+    const double* tp = P.data(T);
+    const int* block = grid->particleBlock().data();
+    Stencil<D, K> st;
+    for (std::size_t p = 0; p < np; ++p) {
+      st.compute(*grid, xp[p], block[p]);
+      for (int s = 0; s < st.size; ++s) n[st.node[s]] += st.weight[s] * mc[p] * (tp[p] - particleLast[p]);
+    }
+    grid->sumGhostsToOwners(n.data(), 1);
+    for (std::size_t i = 0; i < O; ++i) n[i] = M[i] > 0 ? n[i] / M[i] + nodalState[i] : 0.0;
+    return n;
+  }
+
+  // The restored nodal state on this rank's owned nodes; particleLast = theta_p, so the next P2G
+  // of the difference is exactly zero and theta^n is the stored value.
+  void takeRestoredNodes(const double* tp) {
+    nodalState.assign(O, 0.0);
+    increment.assign(O, 0.0);
+    for (std::size_t i = 0; i < O; ++i) {
+      const auto it = std::lower_bound(restored.node.begin(), restored.node.end(), globalNode(i));
+      if (it == restored.node.end() || *it != globalNode(i)) {
+        if (M[i] > 0) throw InputError("heat restart: node " + std::to_string(globalNode(i)) +
+                                       " has thermal mass but no stored state");
+        continue;
+      }
+      const std::size_t k = static_cast<std::size_t>(it - restored.node.begin());
+      nodalState[i] = restored.theta[k];
+      increment[i] = restored.increment[k];
+    }
+    particleLast.assign(tp, tp + np);
+    stateValid = incrementValid = true;
+  }
+
   [[noreturn]] void fail(KSPConvergedReason reason, PetscInt its, PetscReal res, long stepNo, double xnorm) {
     PetscInt n = 0;
     const PetscReal* h = nullptr;
@@ -682,6 +731,53 @@ double HeatConduction<D>::thermalEnergy() const {
     e += m[p] * impl_->scene.materials.at(impl_->material(p)).specific_heat * t[p];
   CALDERA_MPI(MPI_Allreduce(MPI_IN_PLACE, &e, 1, MPI_DOUBLE, MPI_SUM, impl_->comm));
   return e;
+}
+
+template <int D>
+HeatHistory HeatConduction<D>::history() const {
+  const Impl& m = *impl_;
+  HeatHistory h;
+  h.last_dt = m.lastDt;
+  h.have_history = m.haveHistory;
+  int nodal = m.haveGeometry && (m.stateValid || m.incrementValid) ? 1 : 0;
+  CALDERA_MPI(MPI_Allreduce(MPI_IN_PLACE, &nodal, 1, MPI_INT, MPI_MIN, m.comm));
+  h.nodal = nodal != 0;
+  if (!h.nodal) return h;
+  std::vector<double> theta(m.O, 0.0);
+  if (m.stateValid) theta = withKernel(m.order, [&](auto k) { return m.template nextNodalState<decltype(k)>(); });
+  // (node, theta, increment) of the owned nodes with thermal mass, gathered on rank 0 and sorted.
+  std::vector<double> mine;
+  for (std::size_t i = 0; i < m.O; ++i)
+    if (m.M[i] > 0) {
+      mine.push_back(static_cast<double>(m.globalNode(i)));
+      mine.push_back(theta[i]);
+      mine.push_back(m.incrementValid ? m.increment[i] : 0.0);
+    }
+  int count = static_cast<int>(mine.size());
+  std::vector<int> counts(m.ranks), offsets(m.ranks, 0);
+  CALDERA_MPI(MPI_Gather(&count, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, m.comm));
+  for (int r = 1; r < m.ranks; ++r) offsets[r] = offsets[r - 1] + counts[r - 1];
+  std::vector<double> all(m.rank == 0 ? offsets.back() + counts.back() : 0);
+  CALDERA_MPI(MPI_Gatherv(mine.data(), count, MPI_DOUBLE, all.data(), counts.data(), offsets.data(), MPI_DOUBLE, 0,
+                          m.comm));
+  std::vector<std::size_t> order(all.size() / 3);
+  for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return all[3 * a] < all[3 * b]; });
+  for (std::size_t k : order) {
+    h.node.push_back(static_cast<std::int64_t>(all[3 * k]));
+    h.theta.push_back(all[3 * k + 1]);
+    h.increment.push_back(all[3 * k + 2]);
+  }
+  return h;
+}
+
+template <int D>
+void HeatConduction<D>::restoreHistory(const HeatHistory& h) {
+  Impl& m = *impl_;
+  m.lastDt = h.last_dt;
+  m.haveHistory = h.have_history;
+  m.restored = h;
+  m.pendingRestore = true;
 }
 
 template <int D>

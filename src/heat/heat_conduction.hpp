@@ -4,6 +4,7 @@
 // temperature. Mat, Vec and KSP are created once and reused; the pattern is reused while it holds.
 #pragma once
 #include "grid/block_grid.hpp"
+#include "heat/heat_history.hpp"
 #include "scene/scene.hpp"
 #include "particles/particles.hpp"
 
@@ -37,6 +38,13 @@ class HeatConduction {
 
   // Total thermal energy sum_p m_p c_p theta_p over all ranks.
   double thermalEnergy() const;
+
+  // The state carried to the next step, gathered on rank 0 (nodes ascending; other ranks get the
+  // scalars only). Collective. restoreHistory() takes it on every rank (all nodes); the nodal part
+  // is used by the first advance() if that one does not move the particles, as the uninterrupted
+  // run would have reused it.
+  HeatHistory history() const;
+  void restoreHistory(const HeatHistory& h);
 
   // For tests and benchmarks. Builds the geometry for `grid` (as advance() with moved = true would)
   // and returns the operator coefM * M/dt + coefH * H on the free nodes: an MPIAIJ matrix, or the

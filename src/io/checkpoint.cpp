@@ -2,6 +2,7 @@
 
 #include "core/error.hpp"
 #include "io/hdf5_file.hpp"
+#include "io/heat_checkpoint.hpp"
 #include "io/output.hpp"
 #include "io/redistribute.hpp"
 
@@ -75,6 +76,7 @@ void writeCheckpoint(MPI_Comm comm, const std::string& path, const Particles<D>&
     h5::writeAttribute(file, "frame", std::int64_t(state.frame), tmp);
     h5::writeAttribute(file, "scene_hash", scene_hash, tmp);
     writeParticleGroup<D>(file, tmp, sorted, block.begin, total);
+    if (state.heat) writeHeatHistory(comm, file, tmp, *state.heat);
     h5::check(H5Fflush(file, H5F_SCOPE_GLOBAL), tmp, "H5Fflush");
     file.close(tmp, "file");
   });
@@ -190,6 +192,7 @@ Checkpoint<D> readCheckpoint(MPI_Comm comm, const std::string& path,
       }
       p.resize(n);
       group.reset();
+      if (h5::exists(file, "heat", path)) out.state.heat = readHeatHistory(comm, file, path);
       file.close(path, "file");  // collective: before any rank-local check can throw
       const double* ids = p.data(p.id);
       for (std::size_t q = 0; q < n; ++q)

@@ -5,10 +5,12 @@
 // Format: docs/output.md, "Checkpoints".
 #pragma once
 #include "core/types.hpp"
+#include "heat/heat_history.hpp"
 #include "particles/particles.hpp"
 
 #include <mpi.h>
 
+#include <optional>
 #include <string>
 
 namespace caldera {
@@ -22,6 +24,7 @@ struct CheckpointState {
   long step = 0;
   double dt = 0;
   int frame = 0;
+  std::optional<HeatHistory> heat;  // scenes with heat: the group /heat (io/heat_checkpoint.hpp)
 };
 
 template <int D>

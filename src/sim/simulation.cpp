@@ -415,7 +415,12 @@ void Simulation<D>::writeFrame(int frame) {
 
 template <int D>
 void Simulation<D>::checkpoint(const std::string& path) const {
-  writeCheckpoint<D>(comm_, path, P_, {time_, step_, lastDt_, frame_}, hashScene(scene_.text));
+  CheckpointState state{time_, step_, lastDt_, frame_, std::nullopt};
+  if (heat_) {
+    state.heat = heat_->history();
+    state.heat->plastic_heat = plasticHeat_;
+  }
+  writeCheckpoint<D>(comm_, path, P_, state, hashScene(scene_.text));
 }
 
 template <int D>
@@ -427,6 +432,7 @@ void Simulation<D>::restore(const std::string& path) {
   for (std::size_t f = 0; same && f < mine.size(); ++f)
     same = mine[f].name == theirs[f].name && mine[f].components == theirs[f].components;
   if (!same) throw InputError(path + ": the checkpoint's particle fields do not match this scene's effects");
+  if (heat_ && !c.state.heat) throw InputError(path + ": the checkpoint holds no heat state (group /heat)");
   P_ = std::move(c.particles);
   time_ = c.state.time;
   step_ = c.state.step;
@@ -436,7 +442,11 @@ void Simulation<D>::restore(const std::string& path) {
   distribute();
   if (scene_.partitioner == "metis") rebalance();
   activateGrid();
-  if (heat_) heat_ = std::make_unique<HeatConduction<D>>(comm_, scene_, P_, temperature_);
+  if (heat_) {
+    heat_ = std::make_unique<HeatConduction<D>>(comm_, scene_, P_, temperature_);
+    heat_->restoreHistory(*c.state.heat);
+    plasticHeat_ = c.state.heat->plastic_heat;
+  }
   if (mechanics_) {  // stress and wave speed are part of the state: nothing is recomputed
     const double* c = P_.data(waveSpeed_);
     maxWaveSpeed_ = P_.size() ? *std::max_element(c, c + P_.size()) : 0.0;

@@ -73,6 +73,35 @@ Scene sand(const std::string& partitioner = "sfc", int seed = 1) {
   return parseScene(sandText(partitioner, seed), "restart-sand");
 }
 
+// Heat only: a FLIP body at 600 K on a 300 K floor, BDF2 (nodal FLIP state, BDF2 history).
+Scene heatOnly() {
+  return parseScene("dimension: 2\n"
+                    "domain: {lower: [0, 0], upper: [1, 0.5], dx: 0.02}\n"
+                    "time: {end: 1.0, frames: 1, dt_max: 0.05}\n"
+                    "effects: [heat]\n"
+                    "materials:\n"
+                    "  - {name: rock, model: fixed_corotated, density: 2000, youngs_modulus: 1.0e6, poisson_ratio: 0.3, specific_heat: 800, conductivity: 400}\n"
+                    "bodies:\n"
+                    "  - {shape: box, lower: [0.2, 0.02], upper: [0.6, 0.3], material: rock, temperature: 600}\n"
+                    "boundaries:\n"
+                    "  y_lower: {temperature: 300}\n"
+                    "heat: {integrator: bdf2, transfer: flip, dt: 0.05}\n"
+                    "output: {write: false}\n",
+                    "restart-heat");
+}
+
+// Coupled: the sand scene hot on a cold floor, with plastic heating and BDF2.
+Scene coupled() {
+  std::string text = sandText("sfc");
+  auto swap = [&](const std::string& a, const std::string& b) { text.replace(text.find(a), a.size(), b); };
+  swap("effects: [mechanics, gravity, plasticity]", "effects: [mechanics, gravity, plasticity, heat, plastic_heating]");
+  swap("friction_angle_deg: 33}", "friction_angle_deg: 33, specific_heat: 800, conductivity: 400, taylor_quinney: 0.9}");
+  swap("velocity: [0.5, -2.0]}", "velocity: [0.5, -2.0], temperature: 600}");
+  swap("  y_lower: {type: sticky}", "  y_lower: {type: sticky, temperature: 300}");
+  text += "heat: {integrator: bdf2, transfer: blend, flip_blend: 0.9}\n";
+  return parseScene(text, "restart-coupled");
+}
+
 // A directory every rank of PETSC_COMM_WORLD sees, made by rank 0 and removed by the destructor.
 struct TempDir {
   std::string path;
@@ -136,13 +165,14 @@ struct Result {
   State state;
   std::vector<double> dts;
   double maxPlasticStrain = 0;
+  double plasticHeat = 0;
 };
 
 template <int D>
 void finish(Simulation<D>& sim, MPI_Comm comm, Result& r) {
   r.state = gather(sim, comm);
+  r.plasticHeat = sim.plasticHeat();
   const FieldId eps = sim.particles().find("plastic_strain");
-  EXPECT_GE(eps, 0);
   double local = 0;
   for (std::size_t p = 0; eps >= 0 && p < sim.particles().size(); ++p)
     local = std::max(local, sim.particles().data(eps)[p]);
@@ -188,6 +218,7 @@ Result secondHalf(MPI_Comm comm, const Scene& scene, const std::string& path) {
 struct Difference {
   bool bitwise = true;
   double dx = 0, dv = 0, ddt = 0;  // max relative position, velocity / speed scale, dt
+  double dT = 0;                   // max relative temperature (scenes with heat)
   std::string firstMismatch;
 };
 
@@ -206,6 +237,9 @@ Difference compare(const Result& a, const Result& b, const std::vector<double>& 
     return 0;
   };
   const int x = col("position"), v = col("velocity");
+  int T = -1;
+  for (std::size_t f = 0; f < a.state.names.size(); ++f)
+    if (a.state.names[f] == "temperature") T = a.state.offsets[f];
   const double speed = 2.0;
   for (std::size_t k = 0; k < a.state.rows.size(); ++k) {
     const auto &p = a.state.rows[k], &q = b.state.rows[k];
@@ -224,6 +258,11 @@ Difference compare(const Result& a, const Result& b, const std::vector<double>& 
     }
     d.dx = std::max(d.dx, std::hypot(p[x] - q[x], p[x + 1] - q[x + 1]) / std::hypot(p[x], p[x + 1]));
     d.dv = std::max(d.dv, std::hypot(p[v] - q[v], p[v + 1] - q[v + 1]) / speed);
+    if (T >= 0) d.dT = std::max(d.dT, std::abs(p[T] - q[T]) / std::abs(p[T]));
+  }
+  if (std::memcmp(&a.plasticHeat, &b.plasticHeat, sizeof(double)) != 0) {
+    d.bitwise = false;
+    d.firstMismatch += " plastic heat " + std::to_string(a.plasticHeat) + " vs " + std::to_string(b.plasticHeat);
   }
   // the restarted half's dts against the last 10 of the straight run
   for (std::size_t s = 0; s < b.dts.size(); ++s) {
@@ -235,8 +274,8 @@ Difference compare(const Result& a, const Result& b, const std::vector<double>& 
 }
 
 void report(const char* what, const Difference& d) {
-  std::printf("%-44s bitwise %-3s  max rel dx %.2e  max dv/2 m/s %.2e  max rel ddt %.2e  %s\n", what,
-              d.bitwise ? "yes" : "no", d.dx, d.dv, d.ddt, d.firstMismatch.c_str());
+  std::printf("%-44s bitwise %-3s  max rel dx %.2e  max dv/2 m/s %.2e  max rel ddt %.2e  max rel dT %.2e  %s\n",
+              what, d.bitwise ? "yes" : "no", d.dx, d.dv, d.ddt, d.dT, d.firstMismatch.c_str());
 }
 
 TEST(Restart, SameRankCountIsBitwise) {
@@ -365,6 +404,54 @@ TEST(Restart, DamagedOrForeignCheckpointIsRefused) {
   // and the good one is accepted
   EXPECT_NO_THROW(sim.restore(good));
   EXPECT_EQ(sim.steps(), 10);
+}
+
+// Heat: the same bitwise and across-rank-count checks for a heat-only and a coupled scene. Every
+// piece of heat state that outlives a step is in the checkpoint: FLIP's nodal state, BDF2's
+// history and dt, the plastic-heat total (before, the heat-only scene ended up to ~50 K away).
+void heatRestart(const Scene& scene, const char* name) {
+  TempDir dir;
+  ASSERT_FALSE(dir.path.empty());
+  const int rank = rankOf(PETSC_COMM_WORLD);
+  MPI_Comm comm = PETSC_COMM_WORLD, self;
+  MPI_Comm_split(PETSC_COMM_WORLD, rank, 0, &self);
+  Result ref1;
+  if (rank == 0) {
+    ref1 = straight(self, scene, false);
+    firstHalf(self, scene, dir.path + "/one.h5");
+    const Result restarted = secondHalf(self, scene, dir.path + "/one.h5");
+    const Difference d = compare(ref1, restarted, ref1.dts);
+    report((std::string(name) + ", 1 rank: straight vs restarted").c_str(), d);
+    EXPECT_TRUE(d.bitwise) << d.firstMismatch;
+  }
+  MPI_Barrier(comm);
+  const Result ref2 = straight(comm, scene, false);
+  firstHalf(comm, scene, dir.path + "/two.h5");
+  const Result restarted2 = secondHalf(comm, scene, dir.path + "/two.h5");
+  const Result from1 = secondHalf(comm, scene, dir.path + "/one.h5");
+  if (rank == 0) {
+    const Difference d = compare(ref2, restarted2, ref2.dts);
+    report((std::string(name) + ", 2 ranks: straight vs restarted").c_str(), d);
+    EXPECT_TRUE(d.bitwise) << d.firstMismatch;
+    const Difference e = compare(ref1, from1, ref1.dts);
+    report((std::string(name) + ", checkpoint on 1 rank, restore on 2").c_str(), e);
+    EXPECT_LE(e.dT, 1e-12);
+    EXPECT_LE(e.dx, 1e-12);
+    EXPECT_LE(e.dv, 1e-12);
+    EXPECT_LE(std::abs(from1.plasticHeat - ref1.plasticHeat), 1e-12 * std::abs(ref1.plasticHeat));
+  }
+  MPI_Barrier(comm);
+  MPI_Comm_free(&self);
+}
+
+TEST(Restart, HeatOnlyIsAContinuation) {
+  ASSERT_EQ(sizeOf(PETSC_COMM_WORLD), 2) << "run on 2 ranks";
+  heatRestart(heatOnly(), "heat only");
+}
+
+TEST(Restart, CoupledHeatIsAContinuation) {
+  ASSERT_EQ(sizeOf(PETSC_COMM_WORLD), 2) << "run on 2 ranks";
+  heatRestart(coupled(), "coupled");
 }
 
 }  // namespace
