@@ -18,6 +18,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <iomanip>
 #include <limits>
 #include <sstream>
 
@@ -57,7 +58,15 @@ struct HeatConduction<D>::Impl {
   int order = 2;
   double flipWeight = 1;  // 1 = FLIP, 0 = PIC
   enum class Integrator { BackwardEuler, BDF2, CrankNicolson } integrator = Integrator::BackwardEuler;
-  bool matrixFree = false;
+  enum class OperatorMode { Auto, Assembled, MatrixFree } mode = OperatorMode::Auto;
+  bool matrixFree = false;  // the operator of the current geometry
+  bool shellIsA = false;    // A is the MATSHELL
+  // heat.operator = auto: the first moving rebuilds probe both operators (rebuild 1 assembled,
+  // rebuild 2 matrix-free, timed over the whole step and maxed over ranks); the cheaper one is
+  // kept from then on (-1: not decided yet). A grid that does not change keeps its assembled
+  // matrix, which no shell can beat.
+  int choice = -1, rebuilds = 0;
+  double costAssembled = 0, costShell = 0;
 
   // What the current geometry was built for.
   const BlockGrid<D>* grid = nullptr;
@@ -115,9 +124,11 @@ struct HeatConduction<D>::Impl {
     else if (h.transfer == "flip") flipWeight = 1;
     else if (h.transfer == "blend") flipWeight = h.flip_blend;
     else throw InputError("heat.transfer: unknown '" + h.transfer + "'; allowed: pic, flip, blend");
-    if (h.operator_type == "matrix_free") matrixFree = true;
-    else if (h.operator_type != "assembled")
-      throw InputError("heat.operator: unknown '" + h.operator_type + "'; allowed: assembled, matrix_free");
+    if (h.operator_type == "matrix_free") mode = OperatorMode::MatrixFree;
+    else if (h.operator_type == "assembled") mode = OperatorMode::Assembled;
+    else if (h.operator_type != "auto")
+      throw InputError("heat.operator: unknown '" + h.operator_type + "'; allowed: auto, assembled, matrix_free");
+    matrixFree = mode == OperatorMode::MatrixFree;
     // BDF2 needs theta_p^{n-1}; as a particle field it migrates and is checkpointed with the rest.
     if (integrator == Integrator::BDF2) Tprev = P.add("temperature_previous", 1, FieldKind::Real, "K");
 
@@ -360,7 +371,7 @@ struct HeatConduction<D>::Impl {
     hval = std::move(V);
     // Reuse the matrix (and its communication pattern) when the pattern is unchanged.
     // Collective: MatSetPreallocationCOO and MatSetValuesCOO must be called by every rank alike.
-    int changed = A && I == cooI && J == cooJ ? 0 : 1;
+    int changed = A && !shellIsA && I == cooI && J == cooJ ? 0 : 1;
     CALDERA_MPI(MPI_Allreduce(MPI_IN_PLACE, &changed, 1, MPI_INT, MPI_MAX, comm));
     if (changed) {
       resetSolver();
@@ -378,6 +389,7 @@ struct HeatConduction<D>::Impl {
       CALDERA_PETSC(MatSetOption(A, MAT_SPD, PETSC_TRUE));
       CALDERA_PETSC(MatCreateVecs(A, &x, &b));
       CALDERA_PETSC(KSPSetOperators(ksp, A, A));
+      shellIsA = false;
     }
     coefM = coefH = matDt = -1;  // values must be (re)set
   }
@@ -443,7 +455,7 @@ struct HeatConduction<D>::Impl {
     if (A) CALDERA_PETSC(MatGetLocalSize(A, &rows, nullptr));
     PetscInt grows = -1;
     if (A) CALDERA_PETSC(MatGetSize(A, &grows, nullptr));
-    if (!A || rows != nLocal || grows != nGlobal) {
+    if (!A || !shellIsA || rows != nLocal || grows != nGlobal) {
       resetSolver();
       CALDERA_PETSC(MatCreateShell(comm, nLocal, nLocal, nGlobal, nGlobal, this, &A));
       CALDERA_PETSC(MatShellSetOperation(A, MATOP_MULT, (void (*)(void))shellMult));
@@ -452,6 +464,7 @@ struct HeatConduction<D>::Impl {
       CALDERA_PETSC(MatSetOption(A, MAT_SYMMETRIC, PETSC_TRUE));
       CALDERA_PETSC(MatCreateVecs(A, &x, &b));
       CALDERA_PETSC(KSPSetOperators(ksp, A, A));
+      shellIsA = true;
     }
     coefM = coefH = matDt = -1;
   }
@@ -501,6 +514,7 @@ struct HeatConduction<D>::Impl {
     int local = moved || !haveGeometry || grid != &g || L != g.localNodes() || O != g.ownedNodes() || np != P.size();
     CALDERA_MPI(MPI_Allreduce(MPI_IN_PLACE, &local, 1, MPI_INT, MPI_MAX, comm));  // every rank alike
     const bool rebuild = local != 0;
+    if (rebuild && mode == OperatorMode::Auto) matrixFree = choice < 0 ? rebuilds == 2 : choice == 1;
     if (rebuild) geometry<K>(g);
     rep.reassembled = rebuild;
     if (rebuild) incrementValid = stateValid = false;
@@ -635,12 +649,24 @@ struct HeatConduction<D>::Impl {
       if (!(wsum > 0)) continue;  // no thermal mass around (c = 0): keep the temperature
       tp[p] = flipWeight * (tp[p] + inc) + (1 - flipWeight) * pic / wsum;
     }
+    if (rebuild && mode == OperatorMode::Auto && choice < 0) measureOperator(now() - t0);
+    rep.matrix_free = matrixFree;
     particleLast.assign(tp, tp + np);
     nodalState.assign(thetaNew.begin(), thetaNew.begin() + O);
     stateValid = true;
     haveHistory = true;
     lastDt = dt;
     return rep;
+  }
+
+  void measureOperator(double seconds) {
+    CALDERA_MPI(MPI_Allreduce(MPI_IN_PLACE, &seconds, 1, MPI_DOUBLE, MPI_MAX, comm));
+    if (rebuilds == 1) costAssembled = seconds;
+    if (rebuilds == 2) {
+      costShell = seconds;
+      choice = costShell < costAssembled ? 1 : 0;
+    }
+    ++rebuilds;
   }
 
   std::int64_t globalNode(std::size_t i) const {
@@ -739,6 +765,10 @@ HeatHistory HeatConduction<D>::history() const {
   HeatHistory h;
   h.last_dt = m.lastDt;
   h.have_history = m.haveHistory;
+  h.operator_choice = m.choice;
+  h.operator_probes = m.rebuilds;
+  h.cost_assembled = m.costAssembled;
+  h.cost_matrix_free = m.costShell;
   int nodal = m.haveGeometry && (m.stateValid || m.incrementValid) ? 1 : 0;
   CALDERA_MPI(MPI_Allreduce(MPI_IN_PLACE, &nodal, 1, MPI_INT, MPI_MIN, m.comm));
   h.nodal = nodal != 0;
@@ -776,6 +806,10 @@ void HeatConduction<D>::restoreHistory(const HeatHistory& h) {
   Impl& m = *impl_;
   m.lastDt = h.last_dt;
   m.haveHistory = h.have_history;
+  m.choice = static_cast<int>(h.operator_choice);
+  m.rebuilds = static_cast<int>(h.operator_probes);
+  m.costAssembled = h.cost_assembled;
+  m.costShell = h.cost_matrix_free;
   m.restored = h;
   m.pendingRestore = true;
 }
@@ -795,6 +829,20 @@ std::vector<typename HeatConduction<D>::Unknown> HeatConduction<D>::unknowns() c
     u.push_back({impl_->first + k, impl_->grid->nodeCoords(i), impl_->M[i]});
   }
   return u;
+}
+
+template <int D>
+std::string HeatConduction<D>::operatorSummary() const {
+  const Impl& m = *impl_;
+  std::ostringstream os;
+  os << std::setprecision(3);
+  if (m.mode == Impl::OperatorMode::Assembled) os << "assembled (heat.operator)";
+  else if (m.mode == Impl::OperatorMode::MatrixFree) os << "matrix_free (heat.operator)";
+  else if (m.choice < 0) os << "auto: assembled (" << (m.rebuilds < 2 ? "grid reused, nothing to choose" : "not decided yet") << ")";
+  else
+    os << "auto: " << (m.choice == 1 ? "matrix_free" : "assembled") << " (measured per moving solve: assembled "
+       << 1e3 * m.costAssembled << " ms, matrix_free " << 1e3 * m.costShell << " ms)";
+  return os.str();
 }
 
 template <int D>

@@ -11,6 +11,7 @@
 #include <petscksp.h>
 
 #include <memory>
+#include <string>
 #include <vector>
 
 namespace caldera {
@@ -20,6 +21,7 @@ struct HeatStepReport {
   double residual = 0;       // final residual norm
   int unknowns = 0;          // global number of nodes with M_i > 0
   bool reassembled = false;  // false when the matrix (and preconditioner) were reused
+  bool matrix_free = false;  // the operator of this solve was the MATSHELL
   double assemble_seconds = 0, setup_seconds = 0, solve_seconds = 0;
 };
 
@@ -58,6 +60,8 @@ class HeatConduction {
   };
   std::vector<Unknown> unknowns() const;
   KSP solver() const;  // the "-heat_" KSP
+  // Which operator the solves use and, for heat.operator = auto, the measured costs that chose it.
+  std::string operatorSummary() const;
 
  private:
   struct Impl;

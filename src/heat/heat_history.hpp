@@ -11,6 +11,8 @@ struct HeatHistory {
   // The solver (HeatConduction::history / restoreHistory).
   double last_dt = 0;         // the last heat step (BDF2's step ratio)
   bool have_history = false;  // a step was taken: BDF2 may use theta^{n-1}
+  std::int64_t operator_choice = -1, operator_probes = 0;  // heat.operator = auto: -1 undecided,
+  double cost_assembled = 0, cost_matrix_free = 0;         // 0 assembled, 1 matrix-free; s per solve
   bool nodal = false;         // the nodal state below is valid (an unchanged grid reuses it)
   std::vector<std::int64_t> node;         // global lattice node index, ascending
   std::vector<double> theta, increment;   // per node: FLIP's theta^{n+1} (other effects' changes

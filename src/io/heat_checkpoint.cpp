@@ -14,6 +14,10 @@ void writeHeatHistory(MPI_Comm comm, hid_t file, const std::string& path, const 
   h5::writeAttribute(group, "last_dt", h.last_dt, path);
   h5::writeAttribute(group, "have_history", std::int64_t(h.have_history), path);
   h5::writeAttribute(group, "nodal", std::int64_t(h.nodal), path);
+  h5::writeAttribute(group, "operator_choice", h.operator_choice, path);
+  h5::writeAttribute(group, "operator_probes", h.operator_probes, path);
+  h5::writeAttribute(group, "cost_assembled", h.cost_assembled, path);
+  h5::writeAttribute(group, "cost_matrix_free", h.cost_matrix_free, path);
   h5::writeAttribute(group, "plastic_heat", h.plastic_heat, path);
   h5::writeAttribute(group, "heat_lag", h.heat_lag, path);
   h5::writeAttribute(group, "heat_lag_steps", h.heat_lag_steps, path);
@@ -33,6 +37,10 @@ HeatHistory readHeatHistory(MPI_Comm, hid_t file, const std::string& path) {
   h.last_dt = h5::readDoubleAttribute(group, "last_dt", path);
   h.have_history = h5::readIntAttribute(group, "have_history", path) != 0;
   h.nodal = h5::readIntAttribute(group, "nodal", path) != 0;
+  h.operator_choice = h5::readIntAttribute(group, "operator_choice", path);
+  h.operator_probes = h5::readIntAttribute(group, "operator_probes", path);
+  h.cost_assembled = h5::readDoubleAttribute(group, "cost_assembled", path);
+  h.cost_matrix_free = h5::readDoubleAttribute(group, "cost_matrix_free", path);
   h.plastic_heat = h5::readDoubleAttribute(group, "plastic_heat", path);
   h.heat_lag = h5::readDoubleAttribute(group, "heat_lag", path);
   h.heat_lag_steps = h5::readIntAttribute(group, "heat_lag_steps", path);

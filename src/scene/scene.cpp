@@ -57,7 +57,7 @@ SceneSchema buildSchema() {
   boundaries.push_back("cells");
   s.keys["boundaries"] = boundaries;
   s.keys["boundaries.*"] = {"type", "friction", "temperature", "heat_flux"};
-  s.keys["heat"] = {"integrator", "transfer", "flip_blend", "operator", "dt", "sources", "fixed"};
+  s.keys["heat"] = {"integrator", "transfer", "flip_blend", "operator", "dt", "every", "sources", "fixed"};
   s.keys["heat.sources[]"] = {"lower", "upper", "power_density"};
   s.keys["heat.fixed[]"] = {"lower", "upper", "temperature"};
   s.keys["output"] = {"directory", "write", "checkpoint_every_frames"};
@@ -72,7 +72,7 @@ SceneSchema buildSchema() {
   s.choices["boundaries.*.type"] = {"sticky", "slip", "separating"};  // order = WallType
   s.choices["heat.integrator"] = {"backward_euler", "bdf2", "crank_nicolson"};
   s.choices["heat.transfer"] = {"pic", "flip", "blend"};
-  s.choices["heat.operator"] = {"assembled", "matrix_free"};
+  s.choices["heat.operator"] = {"auto", "assembled", "matrix_free"};
   s.choices["parallel.partitioner"] = {"sfc", "metis"};
   return s;
 }
@@ -468,6 +468,11 @@ class SceneReader {
     heat.flip_blend = h["flip_blend"].number(heat.flip_blend, interval(0, 1, false, false));
     heat.operator_type = h["operator"].choice(heat.operator_type, choicesOf("heat.operator"));
     heat.dt = h["dt"].number(heat.dt, atLeast(0));
+    const Field every = h["every"];
+    heat.every = every.integer(0, atLeast(1));
+    if (every.present() && h["dt"].present()) every.fail("give heat.every or heat.dt, not both");
+    if (every.present() && !s_.has(Effect::Mechanics))
+      every.fail("heat.every needs the mechanics effect; a heat-only scene steps with heat.dt");
     for (const Field& f : h["sources"].items()) {
       f.keys(keysOf("heat.sources[]"));
       const Box box = readBox(f);
@@ -622,7 +627,9 @@ std::string describe(const Scene& s) {
     o << "heat\n  integrator " << h.integrator << ", transfer " << h.transfer;
     if (h.transfer == "blend") o << " (flip " << fmt(h.flip_blend) << ")";
     o << ", operator " << h.operator_type << ", dt "
-      << (h.dt > 0 ? fmt(h.dt) + " s" : "from time step control") << "\n";
+      << (h.dt > 0 ? fmt(h.dt) + " s" : "from time step control");
+    if (h.every > 0) o << ", every " << h.every << " mechanics steps";
+    o << "\n";
     for (const auto& src : h.sources)
       o << "  source " << fmt(src.lower) << " .. " << fmt(src.upper) << ": " << fmt(src.power_density) << " W/m^3\n";
     for (const auto& f : h.fixed)

@@ -83,6 +83,7 @@ Simulation<D>::Simulation(MPI_Comm comm, const Scene& scene)
   activateGrid();
 
   if (temperature_ >= 0) heat_ = std::make_unique<HeatConduction<D>>(comm, scene_, P_, temperature_);
+  heatEvery_ = scene.heat.every > 0 ? scene.heat.every : kDefaultHeatEvery;
   if (mechanics_) updateStress();
   if (scene.write_output) writer_ = std::make_unique<FrameWriter<D>>(comm, scene.output_directory);
 }
@@ -205,7 +206,7 @@ double Simulation<D>::stableTimeStep() const {
 }
 
 template <int D>
-void Simulation<D>::step(double dt) {
+void Simulation<D>::step(double dt, bool syncHeat) {
   const bool moving = mechanics_.has_value();
   if (moving) activateGrid();  // static particles keep the grid of the first step
 
@@ -220,10 +221,13 @@ void Simulation<D>::step(double dt) {
       auto t = timers_.scope(Stage::Halo);
       grid_.sumGhostsToOwners(momentum_.data(), D + 1);
     }
-    if (heat_) {
+    if (heat_ && heatDue(dt, syncHeat)) {  // heat's own step: all the time since its last solve
       auto t = timers_.scope(Stage::Heat);
-      heatReport_ = heat_->advance(grid_, dt, step_, moving);
+      heatReport_ = heat_->advance(grid_, heatLag_, step_, moving);
       heatIterations_ += heatReport_.iterations;
+      ++heatSolves_;
+      heatLag_ = 0;
+      heatLagSteps_ = 0;
     }
     if (latentHeat_ >= 0) changePhase();
     if (mechanics_) {
@@ -247,6 +251,15 @@ void Simulation<D>::step(double dt) {
     maybeRebalance();
     updateStress();
   }
+}
+
+template <int D>
+bool Simulation<D>::heatDue(double dt, bool sync) {
+  heatLag_ += dt;
+  ++heatLagSteps_;
+  if (!mechanics_ || sync) return true;
+  if (scene_.heat.dt > 0) return heatLag_ >= (1 - 1e-9) * scene_.heat.dt;
+  return heatLagSteps_ >= heatEvery_;
 }
 
 template <int D>
@@ -419,6 +432,8 @@ void Simulation<D>::checkpoint(const std::string& path) const {
   if (heat_) {
     state.heat = heat_->history();
     state.heat->plastic_heat = plasticHeat_;
+    state.heat->heat_lag = heatLag_;
+    state.heat->heat_lag_steps = heatLagSteps_;
   }
   writeCheckpoint<D>(comm_, path, P_, state, hashScene(scene_.text));
 }
@@ -446,6 +461,8 @@ void Simulation<D>::restore(const std::string& path) {
     heat_ = std::make_unique<HeatConduction<D>>(comm_, scene_, P_, temperature_);
     heat_->restoreHistory(*c.state.heat);
     plasticHeat_ = c.state.heat->plastic_heat;
+    heatLag_ = c.state.heat->heat_lag;
+    heatLagSteps_ = static_cast<long>(c.state.heat->heat_lag_steps);
   }
   if (mechanics_) {  // stress and wave speed are part of the state: nothing is recomputed
     const double* c = P_.data(waveSpeed_);
@@ -474,7 +491,7 @@ bool Simulation<D>::run(std::ostream& out) {
   for (int frame = firstFrame; frame <= scene_.frames; ++frame) {
     const double target = frame * frameTime;
     const long firstStep = step_;
-    const long heatIterationsBefore = heatIterations_;
+    const long heatIterationsBefore = heatIterations_, heatSolvesBefore = heatSolves_;
     while (time_ < target - 1e-12 * frameTime) {
       // Take the rest of the frame when it is within 0.1 % of a stable step (no sliver steps).
       const double stable = stableTimeStep(), rest = target - time_;
@@ -482,7 +499,7 @@ bool Simulation<D>::run(std::ostream& out) {
       if (dt < scene_.dt_min && target - time_ > scene_.dt_min)
         throw NumericalError("step " + std::to_string(step_) + ", t = " + std::to_string(time_) + ": dt = " +
                              std::to_string(dt) + " fell below time.dt_min");
-      step(dt);
+      step(dt, dt == rest);  // heat catches up at the end of a frame
       lastDt_ = dt;
       int stop = stopRequested() ? 1 : 0, anyStop = 0;
       CALDERA_MPI(MPI_Allreduce(&stop, &anyStop, 1, MPI_INT, MPI_MAX, comm_));
@@ -504,7 +521,7 @@ bool Simulation<D>::run(std::ostream& out) {
     std::ostringstream os;
     os << std::setprecision(4) << "frame " << frame << "/" << scene_.frames << "  t " << time_ << "  dt " << lastDt_
        << "  steps " << step_ - firstStep << "  particles " << totals().particles;
-    if (heat_) os << "  ksp its " << heatIterations_ - heatIterationsBefore;
+    if (heat_) os << "  heat solves " << heatSolves_ - heatSolvesBefore << "  ksp its " << heatIterations_ - heatIterationsBefore;
     if (returnCase_ >= 0) os << "  projected " << plasticityReport_.projected;
     const int done = frame - firstFrame + 1;
     os << "  wall " << wall << " s  eta " << wall / done * (scene_.frames - frame) << " s\n";
@@ -532,6 +549,14 @@ std::string Simulation<D>::summary() const {
   const double stepSeconds = total - worst[static_cast<int>(Stage::Output)];
   os << std::defaultfloat << std::setprecision(4) << "steps " << step_ << ", particle-steps " << totalPs
      << ", particle-steps/s " << (stepSeconds > 0 ? totalPs / stepSeconds : 0) << " (" << size_ << " rank(s))\n";
+  if (heat_) {
+    os << "heat: " << heatSolves_ << " solves";
+    if (mechanics_)
+      os << " (" << (scene_.heat.dt > 0 ? "heat.dt " + std::to_string(scene_.heat.dt) + " s"
+                                        : "every " + std::to_string(heatEvery_) + " mechanics steps")
+         << ")";
+    os << ", operator " << heat_->operatorSummary() << "\n";
+  }
   if (writer_) os << "output: " << writer_->xdmfPath() << " (open in ParaView)\n";
   return os.str();
 }

@@ -53,8 +53,13 @@ class Simulation {
 
   // The largest stable dt (CFL with the current wave speed), capped by dt_max. Collective.
   double stableTimeStep() const;
-  // One time step of size dt. Collective.
-  void step(double dt);
+  // One time step of size dt. Collective. With mechanics, heat solves on its own step (heat.every
+  // mechanics steps, or heat.dt) over all the time since its last solve; `syncHeat` makes it solve
+  // now whatever its step (run() does at the end of each frame).
+  void step(double dt, bool syncHeat = false);
+  // Heat solves once every this many mechanics steps unless heat.every or heat.dt is given
+  // (docs/heat.md, "Heat's own time step").
+  static constexpr int kDefaultHeatEvery = 10;
   // Runs to the scene's end time: a frame every end/frames, output, one progress line per frame on
   // rank 0, and a summary at the end. Checkpoints every scene.checkpoint_every_frames frames, and
   // when SIGTERM/SIGINT asks the run to stop (then it returns false). Collective.
@@ -82,6 +87,7 @@ class Simulation {
   const BlockGrid<D>& grid() const { return grid_; }
   const PlasticityReport& plasticity() const { return plasticityReport_; }
   const HeatStepReport& heatReport() const { return heatReport_; }
+  long heatSolves() const { return heatSolves_; }
   // Heat added by plastic heating so far (J, all ranks).
   double plasticHeat() const { return plasticHeat_; }
   bool hasHeat() const { return static_cast<bool>(heat_); }
@@ -102,6 +108,7 @@ class Simulation {
   void updateStress();        // elastic stress, or return mapping for sand; the wave speed
   template <bool Thermal> void updateStressWith();
   void changePhase();         // latent heat between temperature and the phase buffer
+  bool heatDue(double dt, bool sync);  // adds dt to heat's lag; true when heat solves this step
   void writeFrame(int frame);
 
   MPI_Comm comm_;
@@ -130,7 +137,10 @@ class Simulation {
   double plasticHeat_ = 0;                         // J added by plastic heating (global, cumulative)
   std::unique_ptr<HeatConduction<D>> heat_;
   HeatStepReport heatReport_;
-  long heatIterations_ = 0;
+  long heatIterations_ = 0, heatSolves_ = 0;
+  int heatEvery_ = 1;       // with mechanics: mechanics steps per heat solve (unless heat.dt)
+  double heatLag_ = 0;      // time since the last heat solve (its next dt)
+  long heatLagSteps_ = 0;   // mechanics steps since the last heat solve
 
   std::unique_ptr<FrameWriter<D>> writer_;
   double time_ = 0;
