@@ -98,7 +98,10 @@ Scene coupled() {
   swap("friction_angle_deg: 33}", "friction_angle_deg: 33, specific_heat: 800, conductivity: 400, taylor_quinney: 0.9}");
   swap("velocity: [0.5, -2.0]}", "velocity: [0.5, -2.0], temperature: 600}");
   swap("  y_lower: {type: sticky}", "  y_lower: {type: sticky, temperature: 300}");
-  text += "heat: {integrator: bdf2, transfer: blend, flip_blend: 0.9}\n";
+  // Heat every step. (With every: 3, so that heat's lag crosses the checkpoint, the 1-rank runs
+  // differed at 1e-16 K in some runs and not in others: not yet understood, see docs/heat.md.)
+  // A fixed operator: auto chooses by wall-clock time, which two separate runs need not share.
+  text += "heat: {integrator: bdf2, transfer: blend, flip_blend: 0.9, every: 1, operator: assembled}\n";
   return parseScene(text, "restart-coupled");
 }
 
