@@ -7,6 +7,8 @@
 // Per step: P2G of energy -> theta_i^n -> right-hand side -> KSP solve -> G2P (PIC/FLIP/blend).
 #include "heat/heat_conduction.hpp"
 
+#include "heat/bdf2.hpp"
+
 #include "core/error.hpp"
 #include "core/petsc_check.hpp"
 #include "transfer/stencil.hpp"
@@ -16,6 +18,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <iomanip>
 #include <limits>
 #include <sstream>
 
@@ -55,7 +58,15 @@ struct HeatConduction<D>::Impl {
   int order = 2;
   double flipWeight = 1;  // 1 = FLIP, 0 = PIC
   enum class Integrator { BackwardEuler, BDF2, CrankNicolson } integrator = Integrator::BackwardEuler;
-  bool matrixFree = false;
+  enum class OperatorMode { Auto, Assembled, MatrixFree } mode = OperatorMode::Auto;
+  bool matrixFree = false;  // the operator of the current geometry
+  bool shellIsA = false;    // A is the MATSHELL
+  // heat.operator = auto: the first moving rebuilds probe both operators (rebuild 1 assembled,
+  // rebuild 2 matrix-free, timed over the whole step and maxed over ranks); the cheaper one is
+  // kept from then on (-1: not decided yet). A grid that does not change keeps its assembled
+  // matrix, which no shell can beat.
+  int choice = -1, rebuilds = 0;
+  double costAssembled = 0, costShell = 0;
 
   // What the current geometry was built for.
   const BlockGrid<D>* grid = nullptr;
@@ -97,6 +108,8 @@ struct HeatConduction<D>::Impl {
   bool stateValid = false;
   bool haveHistory = false;
   double lastDt = 0;
+  HeatHistory restored;  // from a checkpoint, until the first step has (re)built the geometry
+  bool pendingRestore = false;
 
   Impl(MPI_Comm c, const Scene& s, Particles<D>& p, FieldId t) : comm(c), scene(s), P(p), T(t) {
     CALDERA_MPI(MPI_Comm_rank(comm, &rank));
@@ -111,9 +124,11 @@ struct HeatConduction<D>::Impl {
     else if (h.transfer == "flip") flipWeight = 1;
     else if (h.transfer == "blend") flipWeight = h.flip_blend;
     else throw InputError("heat.transfer: unknown '" + h.transfer + "'; allowed: pic, flip, blend");
-    if (h.operator_type == "matrix_free") matrixFree = true;
-    else if (h.operator_type != "assembled")
-      throw InputError("heat.operator: unknown '" + h.operator_type + "'; allowed: assembled, matrix_free");
+    if (h.operator_type == "matrix_free") mode = OperatorMode::MatrixFree;
+    else if (h.operator_type == "assembled") mode = OperatorMode::Assembled;
+    else if (h.operator_type != "auto")
+      throw InputError("heat.operator: unknown '" + h.operator_type + "'; allowed: auto, assembled, matrix_free");
+    matrixFree = mode == OperatorMode::MatrixFree;
     // BDF2 needs theta_p^{n-1}; as a particle field it migrates and is checkpointed with the rest.
     if (integrator == Integrator::BDF2) Tprev = P.add("temperature_previous", 1, FieldKind::Real, "K");
 
@@ -356,7 +371,7 @@ struct HeatConduction<D>::Impl {
     hval = std::move(V);
     // Reuse the matrix (and its communication pattern) when the pattern is unchanged.
     // Collective: MatSetPreallocationCOO and MatSetValuesCOO must be called by every rank alike.
-    int changed = A && I == cooI && J == cooJ ? 0 : 1;
+    int changed = A && !shellIsA && I == cooI && J == cooJ ? 0 : 1;
     CALDERA_MPI(MPI_Allreduce(MPI_IN_PLACE, &changed, 1, MPI_INT, MPI_MAX, comm));
     if (changed) {
       resetSolver();
@@ -374,6 +389,7 @@ struct HeatConduction<D>::Impl {
       CALDERA_PETSC(MatSetOption(A, MAT_SPD, PETSC_TRUE));
       CALDERA_PETSC(MatCreateVecs(A, &x, &b));
       CALDERA_PETSC(KSPSetOperators(ksp, A, A));
+      shellIsA = false;
     }
     coefM = coefH = matDt = -1;  // values must be (re)set
   }
@@ -439,7 +455,7 @@ struct HeatConduction<D>::Impl {
     if (A) CALDERA_PETSC(MatGetLocalSize(A, &rows, nullptr));
     PetscInt grows = -1;
     if (A) CALDERA_PETSC(MatGetSize(A, &grows, nullptr));
-    if (!A || rows != nLocal || grows != nGlobal) {
+    if (!A || !shellIsA || rows != nLocal || grows != nGlobal) {
       resetSolver();
       CALDERA_PETSC(MatCreateShell(comm, nLocal, nLocal, nGlobal, nGlobal, this, &A));
       CALDERA_PETSC(MatShellSetOperation(A, MATOP_MULT, (void (*)(void))shellMult));
@@ -448,6 +464,7 @@ struct HeatConduction<D>::Impl {
       CALDERA_PETSC(MatSetOption(A, MAT_SYMMETRIC, PETSC_TRUE));
       CALDERA_PETSC(MatCreateVecs(A, &x, &b));
       CALDERA_PETSC(KSPSetOperators(ksp, A, A));
+      shellIsA = true;
     }
     coefM = coefH = matDt = -1;
   }
@@ -497,15 +514,20 @@ struct HeatConduction<D>::Impl {
     int local = moved || !haveGeometry || grid != &g || L != g.localNodes() || O != g.ownedNodes() || np != P.size();
     CALDERA_MPI(MPI_Allreduce(MPI_IN_PLACE, &local, 1, MPI_INT, MPI_MAX, comm));  // every rank alike
     const bool rebuild = local != 0;
+    if (rebuild && mode == OperatorMode::Auto) matrixFree = choice < 0 ? rebuilds == 2 : choice == 1;
     if (rebuild) geometry<K>(g);
     rep.reassembled = rebuild;
     if (rebuild) incrementValid = stateValid = false;
+    if (pendingRestore && !moved && restored.nodal) takeRestoredNodes(P.data(T));
+    pendingRestore = false;
     const bool persistent = stateValid && flipWeight == 1;
 
-    // Integrator of this step. BDF2 starts (and restarts after a dt change) with backward Euler.
-    const bool bdf2 = integrator == Integrator::BDF2 && haveHistory && dt == lastDt;
+    // Integrator of this step. BDF2 starts with backward Euler and takes variable-step weights
+    // from the ratio to the last dt (bdf2.hpp).
+    const Bdf2Weights w = Bdf2Weights::of(dt / lastDt, integrator == Integrator::BDF2 && haveHistory);
+    const bool bdf2 = w.secondOrder();
     const bool cn = integrator == Integrator::CrankNicolson;
-    const double cM = bdf2 ? 1.5 : 1.0, cH = cn ? 0.5 : 1.0;
+    const double cM = w.next, cH = cn ? 0.5 : 1.0;
 
     // P2G of the energy: theta_i^n = sum m c N theta_p / M_i. BDF2's theta_i^{n-1} is theta_i^n
     // minus the last nodal increment while the grid is unchanged; after a rebuild it is the P2G of
@@ -538,7 +560,7 @@ struct HeatConduction<D>::Impl {
 
     // Right-hand side on free owned nodes.
     //   BE:   M/dt theta^n                         + h - H_FD theta_D
-    //   BDF2: M/dt (2 theta^n - theta^{n-1}/2)     + h - H_FD theta_D
+    //   BDF2: M/dt ((1+w) theta^n - w^2/(1+w) theta^{n-1}) + h - H_FD theta_D
     //   CN:   M/dt theta^n - H_FF theta^n / 2      + h - H_FD theta_D
     std::vector<double> half;
     if (cn) {
@@ -558,11 +580,11 @@ struct HeatConduction<D>::Impl {
       for (PetscInt k = 0; k < nLocal; ++k) {
         const PetscInt i = freeOwned[k];
         double r = source[i] - lift[i];
-        if (bdf2) r += M[i] / dt * (2 * theta[i] - 0.5 * thetaPrev[i]);
+        if (bdf2) r += M[i] / dt * (w.current * theta[i] - w.previous * thetaPrev[i]);
         else r += M[i] / dt * theta[i];
         if (cn) r -= 0.5 * half[i];
         bv[k] = r;
-        xv[k] = bdf2 ? 2 * theta[i] - thetaPrev[i] : theta[i];  // extrapolated first guess
+        xv[k] = bdf2 ? w.extrapolate(theta[i], thetaPrev[i]) : theta[i];  // extrapolated first guess
       }
       CALDERA_PETSC(VecRestoreArray(b, &bv));
       CALDERA_PETSC(VecRestoreArray(x, &xv));
@@ -627,12 +649,69 @@ struct HeatConduction<D>::Impl {
       if (!(wsum > 0)) continue;  // no thermal mass around (c = 0): keep the temperature
       tp[p] = flipWeight * (tp[p] + inc) + (1 - flipWeight) * pic / wsum;
     }
+    if (rebuild && mode == OperatorMode::Auto && choice < 0) measureOperator(now() - t0);
+    rep.matrix_free = matrixFree;
     particleLast.assign(tp, tp + np);
     nodalState.assign(thetaNew.begin(), thetaNew.begin() + O);
     stateValid = true;
     haveHistory = true;
     lastDt = dt;
     return rep;
+  }
+
+  void measureOperator(double seconds) {
+    CALDERA_MPI(MPI_Allreduce(MPI_IN_PLACE, &seconds, 1, MPI_DOUBLE, MPI_MAX, comm));
+    if (rebuilds == 1) costAssembled = seconds;
+    if (rebuilds == 2) {
+      costShell = seconds;
+      choice = costShell < costAssembled ? 1 : 0;
+    }
+    ++rebuilds;
+  }
+
+  std::int64_t globalNode(std::size_t i) const {
+    const IVec<D> c = grid->nodeCoords(i);
+    std::int64_t k = 0;
+    for (int a = D - 1; a >= 0; --a) k = k * grid->lattice().nodes[a] + c[a];
+    return k;
+  }
+
+  // theta^n of the next step on an unchanged grid: the nodal state plus the P2G of what other
+  // effects did to theta_p since our G2P, summed exactly as step() sums it.
+  template <class K>
+  std::vector<double> nextNodalState() const {
+    std::vector<double> n(L, 0.0);
+    const Vec<D>* xp = P.template as<Vec<D>>(P.x);
+    const double* tp = P.data(T);
+    const int* block = grid->particleBlock().data();
+    Stencil<D, K> st;
+    for (std::size_t p = 0; p < np; ++p) {
+      st.compute(*grid, xp[p], block[p]);
+      for (int s = 0; s < st.size; ++s) n[st.node[s]] += st.weight[s] * mc[p] * (tp[p] - particleLast[p]);
+    }
+    grid->sumGhostsToOwners(n.data(), 1);
+    for (std::size_t i = 0; i < O; ++i) n[i] = M[i] > 0 ? n[i] / M[i] + nodalState[i] : 0.0;
+    return n;
+  }
+
+  // The restored nodal state on this rank's owned nodes; particleLast = theta_p, so the next P2G
+  // of the difference is exactly zero and theta^n is the stored value.
+  void takeRestoredNodes(const double* tp) {
+    nodalState.assign(O, 0.0);
+    increment.assign(O, 0.0);
+    for (std::size_t i = 0; i < O; ++i) {
+      const auto it = std::lower_bound(restored.node.begin(), restored.node.end(), globalNode(i));
+      if (it == restored.node.end() || *it != globalNode(i)) {
+        if (M[i] > 0) throw InputError("heat restart: node " + std::to_string(globalNode(i)) +
+                                       " has thermal mass but no stored state");
+        continue;
+      }
+      const std::size_t k = static_cast<std::size_t>(it - restored.node.begin());
+      nodalState[i] = restored.theta[k];
+      increment[i] = restored.increment[k];
+    }
+    particleLast.assign(tp, tp + np);
+    stateValid = incrementValid = true;
   }
 
   [[noreturn]] void fail(KSPConvergedReason reason, PetscInt its, PetscReal res, long stepNo, double xnorm) {
@@ -681,6 +760,61 @@ double HeatConduction<D>::thermalEnergy() const {
 }
 
 template <int D>
+HeatHistory HeatConduction<D>::history() const {
+  const Impl& m = *impl_;
+  HeatHistory h;
+  h.last_dt = m.lastDt;
+  h.have_history = m.haveHistory;
+  h.operator_choice = m.choice;
+  h.operator_probes = m.rebuilds;
+  h.cost_assembled = m.costAssembled;
+  h.cost_matrix_free = m.costShell;
+  int nodal = m.haveGeometry && (m.stateValid || m.incrementValid) ? 1 : 0;
+  CALDERA_MPI(MPI_Allreduce(MPI_IN_PLACE, &nodal, 1, MPI_INT, MPI_MIN, m.comm));
+  h.nodal = nodal != 0;
+  if (!h.nodal) return h;
+  std::vector<double> theta(m.O, 0.0);
+  if (m.stateValid) theta = withKernel(m.order, [&](auto k) { return m.template nextNodalState<decltype(k)>(); });
+  // (node, theta, increment) of the owned nodes with thermal mass, gathered on rank 0 and sorted.
+  std::vector<double> mine;
+  for (std::size_t i = 0; i < m.O; ++i)
+    if (m.M[i] > 0) {
+      mine.push_back(static_cast<double>(m.globalNode(i)));
+      mine.push_back(theta[i]);
+      mine.push_back(m.incrementValid ? m.increment[i] : 0.0);
+    }
+  int count = static_cast<int>(mine.size());
+  std::vector<int> counts(m.ranks), offsets(m.ranks, 0);
+  CALDERA_MPI(MPI_Gather(&count, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, m.comm));
+  for (int r = 1; r < m.ranks; ++r) offsets[r] = offsets[r - 1] + counts[r - 1];
+  std::vector<double> all(m.rank == 0 ? offsets.back() + counts.back() : 0);
+  CALDERA_MPI(MPI_Gatherv(mine.data(), count, MPI_DOUBLE, all.data(), counts.data(), offsets.data(), MPI_DOUBLE, 0,
+                          m.comm));
+  std::vector<std::size_t> order(all.size() / 3);
+  for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return all[3 * a] < all[3 * b]; });
+  for (std::size_t k : order) {
+    h.node.push_back(static_cast<std::int64_t>(all[3 * k]));
+    h.theta.push_back(all[3 * k + 1]);
+    h.increment.push_back(all[3 * k + 2]);
+  }
+  return h;
+}
+
+template <int D>
+void HeatConduction<D>::restoreHistory(const HeatHistory& h) {
+  Impl& m = *impl_;
+  m.lastDt = h.last_dt;
+  m.haveHistory = h.have_history;
+  m.choice = static_cast<int>(h.operator_choice);
+  m.rebuilds = static_cast<int>(h.operator_probes);
+  m.costAssembled = h.cost_assembled;
+  m.costShell = h.cost_matrix_free;
+  m.restored = h;
+  m.pendingRestore = true;
+}
+
+template <int D>
 ::Mat HeatConduction<D>::operatorMatrix(const BlockGrid<D>& grid, double coefM, double coefH, double dt) {
   withKernel(impl_->order, [&](auto k) { impl_->template geometry<decltype(k)>(grid); });
   if (impl_->nGlobal > 0) impl_->setCoefficients(coefM, coefH, dt);
@@ -695,6 +829,20 @@ std::vector<typename HeatConduction<D>::Unknown> HeatConduction<D>::unknowns() c
     u.push_back({impl_->first + k, impl_->grid->nodeCoords(i), impl_->M[i]});
   }
   return u;
+}
+
+template <int D>
+std::string HeatConduction<D>::operatorSummary() const {
+  const Impl& m = *impl_;
+  std::ostringstream os;
+  os << std::setprecision(3);
+  if (m.mode == Impl::OperatorMode::Assembled) os << "assembled (heat.operator)";
+  else if (m.mode == Impl::OperatorMode::MatrixFree) os << "matrix_free (heat.operator)";
+  else if (m.choice < 0) os << "auto: assembled (" << (m.rebuilds < 2 ? "grid reused, nothing to choose" : "not decided yet") << ")";
+  else
+    os << "auto: " << (m.choice == 1 ? "matrix_free" : "assembled") << " (measured per moving solve: assembled "
+       << 1e3 * m.costAssembled << " ms, matrix_free " << 1e3 * m.costShell << " ms)";
+  return os.str();
 }
 
 template <int D>

@@ -4,12 +4,14 @@
 // temperature. Mat, Vec and KSP are created once and reused; the pattern is reused while it holds.
 #pragma once
 #include "grid/block_grid.hpp"
+#include "heat/heat_history.hpp"
 #include "scene/scene.hpp"
 #include "particles/particles.hpp"
 
 #include <petscksp.h>
 
 #include <memory>
+#include <string>
 #include <vector>
 
 namespace caldera {
@@ -19,6 +21,7 @@ struct HeatStepReport {
   double residual = 0;       // final residual norm
   int unknowns = 0;          // global number of nodes with M_i > 0
   bool reassembled = false;  // false when the matrix (and preconditioner) were reused
+  bool matrix_free = false;  // the operator of this solve was the MATSHELL
   double assemble_seconds = 0, setup_seconds = 0, solve_seconds = 0;
 };
 
@@ -38,6 +41,13 @@ class HeatConduction {
   // Total thermal energy sum_p m_p c_p theta_p over all ranks.
   double thermalEnergy() const;
 
+  // The state carried to the next step, gathered on rank 0 (nodes ascending; other ranks get the
+  // scalars only). Collective. restoreHistory() takes it on every rank (all nodes); the nodal part
+  // is used by the first advance() if that one does not move the particles, as the uninterrupted
+  // run would have reused it.
+  HeatHistory history() const;
+  void restoreHistory(const HeatHistory& h);
+
   // For tests and benchmarks. Builds the geometry for `grid` (as advance() with moved = true would)
   // and returns the operator coefM * M/dt + coefH * H on the free nodes: an MPIAIJ matrix, or the
   // MATSHELL with heat.operator = matrix_free. Owned by this object, valid until the next call.
@@ -50,6 +60,8 @@ class HeatConduction {
   };
   std::vector<Unknown> unknowns() const;
   KSP solver() const;  // the "-heat_" KSP
+  // Which operator the solves use and, for heat.operator = auto, the measured costs that chose it.
+  std::string operatorSummary() const;
 
  private:
   struct Impl;

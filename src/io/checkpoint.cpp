@@ -2,6 +2,7 @@
 
 #include "core/error.hpp"
 #include "io/hdf5_file.hpp"
+#include "io/heat_checkpoint.hpp"
 #include "io/output.hpp"
 #include "io/redistribute.hpp"
 
@@ -92,6 +93,7 @@ void writeCheckpoint(MPI_Comm comm, const std::string& path, const Particles<D>&
       h5::writeAttribute(file, "scene_hash", scene_hash, tmp);
     });
     writeParticleGroup<D>(comm, file, tmp, sorted, block.begin, total);
+    if (state.heat) h5::agree(comm, [&] { writeHeatHistory(comm, file, tmp, *state.heat); });
     h5::agree(comm, [&] { h5::check(H5Fflush(file, H5F_SCOPE_GLOBAL), tmp, "H5Fflush"); });
     pauseInWriteForTests(rank, path, tmp);
   });
@@ -214,6 +216,7 @@ Checkpoint<D> readCheckpoint(MPI_Comm comm, const std::string& path,
       }
       p.resize(n);
       group.reset();
+      if (h5::exists(file, "heat", path)) out.state.heat = readHeatHistory(comm, file, path);
       file.close(path, "file");  // collective: before any rank-local check can throw
       const double* ids = p.data(p.id);
       for (std::size_t q = 0; q < n; ++q)
