@@ -113,14 +113,12 @@ Simulation<D>::Simulation(MPI_Comm comm, const Scene& scene) : Simulation(comm, 
   }
   setUp();
   if (mechanics_) updateStress();
-  if (scene_.write_output) writer_ = std::make_unique<FrameWriter<D>>(comm_, scene_.output_directory);
 }
 
 template <int D>
 Simulation<D>::Simulation(MPI_Comm comm, const Scene& scene, const std::string& checkpoint)
     : Simulation(comm, scene, Blank{}) {
   restore(checkpoint);
-  if (scene_.write_output) writer_ = std::make_unique<FrameWriter<D>>(comm_, scene_.output_directory);
 }
 
 template <int D>
