@@ -90,7 +90,7 @@ struct HeatSpec {
   std::string integrator = "backward_euler";  // backward_euler | bdf2 | crank_nicolson
   std::string transfer = "flip";              // pic | flip | blend
   double flip_blend = 1.0;                    // 1 = pure FLIP, 0 = pure PIC (for "blend")
-  std::string operator_type = "auto";         // auto | assembled | matrix_free
+  std::string operator_type = "assembled";       // auto | assembled | matrix_free
   double dt = 0;  // heat-only scenes: fixed time step (0 = from time.dt_max); with mechanics: heat's own step
   int every = 0;  // with mechanics: one heat solve every `every` mechanics steps (0 = not given)
   std::vector<HeatSourceSpec> sources;

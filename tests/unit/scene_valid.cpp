@@ -63,7 +63,7 @@ TEST(SceneValid, MinimalSceneGetsEveryDefault) {
   EXPECT_EQ(s.boundary_cells, 3);  // the quadratic kernel's support
   EXPECT_EQ(s.heat.integrator, "backward_euler");
   EXPECT_EQ(s.heat.transfer, "flip");
-  EXPECT_EQ(s.heat.operator_type, "auto");
+  EXPECT_EQ(s.heat.operator_type, "assembled");
   EXPECT_EQ(s.heat.every, 0);  // not given: the Simulation uses kDefaultHeatEvery
   EXPECT_EQ(s.output_directory, "output");
   EXPECT_TRUE(s.write_output);
