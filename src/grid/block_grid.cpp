@@ -22,17 +22,13 @@ BlockGrid<D>::~BlockGrid() {
 
 template <int D>
 void BlockGrid<D>::activate(const Vec<D>* x, std::size_t count, int width, const Partition& partition) {
-  const int B = lattice_.B;
   // 1. Base blocks of the particles, with the +1 neighbours their stencils reach (a bit per axis).
   std::unordered_map<BlockKey, unsigned> reach;
   std::vector<BlockKey> particleKey(count);
   for (std::size_t p = 0; p < count; ++p) {
     const IVec<D> base = baseNode(x[p], width);
-    unsigned bits = 0;
-    for (int a = 0; a < D; ++a)
-      if ((base[a] & (B - 1)) + width - 1 >= B) bits |= 1u << a;
     particleKey[p] = blockOf(base);
-    reach[particleKey[p]] |= 1u << bits;  // which neighbour-shift combinations are needed
+    reach[particleKey[p]] |= 1u << reachBits(base, width);  // which neighbour-shift combinations are needed
   }
   // 2. Every block a stencil touches: owned ones are kept, the others are ghosts.
   std::vector<BlockKey> mine, ghosts;

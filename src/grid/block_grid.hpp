@@ -33,6 +33,13 @@ class BlockGrid {
       b[a] = static_cast<int>(std::floor((x[a] - lattice_.lower[a]) / lattice_.dx - 0.5 * (width - 2)));
     return b;
   }
+  // Which +1 neighbour blocks (bit a: along axis a) a stencil with this base node reaches.
+  unsigned reachBits(const IVec<D>& base, int width) const {
+    unsigned bits = 0;
+    for (int a = 0; a < D; ++a)
+      if ((base[a] & (lattice_.B - 1)) + width - 1 >= lattice_.B) bits |= 1u << a;
+    return bits;
+  }
   BlockKey blockOf(const IVec<D>& node) const {
     IVec<D> b;
     for (int a = 0; a < D; ++a) b[a] = node[a] >> lattice_.log2B;

@@ -38,6 +38,7 @@ inline double energyDensity(const Elasticity& e, const Mat<D>& F) {
 template <int D>
 inline double largestEigenvalue(const PrincipalTangent<D>& t) {
   if (t.c == 0) return t.diag.maxCoeff();
+  if (t.diag.minCoeff() == t.diag.maxCoeff()) return t.diag(0) + D * t.c;  // a I + c 1 1^T (stvk_hencky)
   if constexpr (D == 2) {
     const double mean = 0.5 * (t.diag(0) + t.diag(1)) + t.c, half = 0.5 * (t.diag(0) - t.diag(1));
     return mean + std::hypot(half, t.c);

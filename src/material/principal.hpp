@@ -54,6 +54,8 @@ inline PrincipalTangent<D> principalTangent(const Elasticity& e, const Vec<D>& s
       const Vec<D> s = sigma.cwiseMax(kSigmaFloor);
       return {2 * e.mu * s.array().square().matrix(), e.lambda};
     }
+    case Model::StvkHencky:  // constant: no logarithms
+      return henckyTangent<D>(e, Vec<D>::Zero());
     default:
       return henckyTangent<D>(e, henckyStrain<D>(sigma));
   }

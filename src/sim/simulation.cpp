@@ -111,7 +111,9 @@ void Simulation<D>::distribute() {
     }
     destination[p] = ownerOf(x[p]);
   }
-  migrated_ += migrate(comm_, P_, destination);
+  const std::size_t sent = migrate(comm_, P_, destination);
+  migrated_ += sent;
+  if (sent > 0) gridStale_ = true;  // receivers see a changed count in gridCurrent()
 }
 
 template <int D>
@@ -131,6 +133,7 @@ RebalanceReport Simulation<D>::rebalance() {
   r.imbalance_before = partitionQuality<D>(blocks, partition_, size_, face).imbalance;
   partition_ = scene_.partitioner == "metis" ? metisPartition<D>(comm_, blocks, size_, partition_, face)
                                              : Partition::spaceFillingCurve(blocks, size_);
+  gridStale_ = true;
   const PartitionQuality q = partitionQuality<D>(blocks, partition_, size_, face);
   r.imbalance_after = q.imbalance;
   r.edge_cut = q.edge_cut;
@@ -183,10 +186,32 @@ void Simulation<D>::sortParticles() {
 }
 
 template <int D>
+bool Simulation<D>::gridCurrent() const {
+  int same = !gridStale_ && !alwaysRebuild_ && reach_.size() == P_.size();
+  if (same) {
+    const Vec<D>* x = P_.template as<Vec<D>>(P_.x);
+    const int* block = grid_.particleBlock().data();
+    for (std::size_t p = 0; p < P_.size() && same; ++p) {
+      const IVec<D> base = grid_.baseNode(x[p], kernelWidth());
+      same = grid_.blockOf(base) == grid_.blockKey(block[p]) && grid_.reachBits(base, kernelWidth()) == reach_[p];
+    }
+  }
+  int all = 0;  // ghosts depend on the neighbours' particles: rebuild everywhere or nowhere
+  CALDERA_MPI(MPI_Allreduce(&same, &all, 1, MPI_INT, MPI_LAND, comm_));
+  return all;
+}
+
+template <int D>
 void Simulation<D>::activateGrid() {
   auto t = timers_.scope(Stage::Activate);
+  if (gridCurrent()) return;
   sortParticles();
-  grid_.activate(P_.template as<Vec<D>>(P_.x), P_.size(), kernelWidth(), partition_);
+  const Vec<D>* x = P_.template as<Vec<D>>(P_.x);
+  grid_.activate(x, P_.size(), kernelWidth(), partition_);
+  reach_.resize(P_.size());
+  for (std::size_t p = 0; p < P_.size(); ++p) reach_[p] = grid_.reachBits(grid_.baseNode(x[p], kernelWidth()), kernelWidth());
+  gridStale_ = false;
+  ++gridRebuilds_;
 }
 
 template <int D>
@@ -432,6 +457,7 @@ void Simulation<D>::restore(const std::string& path) {
   step_ = c.state.step;
   lastDt_ = c.state.dt;
   frame_ = c.state.frame;
+  gridStale_ = true;
   partition_ = Partition::spaceFillingCurve(blockWeights(), size_);
   distribute();
   if (scene_.partitioner == "metis") rebalance();

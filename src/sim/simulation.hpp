@@ -88,6 +88,12 @@ class Simulation {
   std::size_t particlesMigrated() const { return migrated_; }
   // Particles that reached the domain edge and were held back (local count).
   std::size_t particlesEscaped() const { return escaped_; }
+  // Grid rebuilds (activation + sort) so far. The grid is rebuilt only when a particle changed its
+  // base block or the +1 neighbours its stencil reaches, or particles changed rank; otherwise the
+  // rebuild would give the same grid and order. rebuildGridEveryStep(true) turns the reuse off
+  // (the test that reuse is exact compares the two).
+  long gridRebuilds() const { return gridRebuilds_; }
+  void rebuildGridEveryStep(bool always) { alwaysRebuild_ = always; }
   // The stage summary table (rank 0 prints it).
   std::string summary() const;
 
@@ -98,6 +104,7 @@ class Simulation {
   std::vector<std::pair<BlockKey, double>> blockWeights() const;  // all ranks' blocks with particle counts
   void maybeRebalance();      // repartition when the measured step cost is too uneven
   void activateGrid();
+  bool gridCurrent() const;  // would activateGrid() rebuild the same grid? Collective.
   void sortParticles();
   void updateStress();        // elastic stress, or return mapping for sand; the wave speed
   template <bool Thermal> void updateStressWith();
@@ -138,6 +145,11 @@ class Simulation {
   int frame_ = 0;         // last completed frame
   double lastDt_ = 0;
   std::size_t migrated_ = 0, escaped_ = 0;
+  // Grid reuse: each particle's reach bits at the last rebuild (its block is grid_.particleBlock()),
+  // and whether particles or the partition changed since.
+  std::vector<unsigned char> reach_;
+  bool gridStale_ = true, alwaysRebuild_ = false;
+  long gridRebuilds_ = 0;
   RebalanceReport lastRebalance_;
   int rebalances_ = 0;
   double costAtLastCheck_ = 0;
