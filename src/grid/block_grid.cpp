@@ -23,12 +23,15 @@ BlockGrid<D>::~BlockGrid() {
 template <int D>
 void BlockGrid<D>::activate(const Vec<D>* x, std::size_t count, int width, const Partition& partition) {
   // 1. Base blocks of the particles, with the +1 neighbours their stencils reach (a bit per axis).
+  // Particles usually come sorted by block: look a block up only when it differs from the last one.
   std::unordered_map<BlockKey, unsigned> reach;
   std::vector<BlockKey> particleKey(count);
+  unsigned* shifts = nullptr;
   for (std::size_t p = 0; p < count; ++p) {
     const IVec<D> base = baseNode(x[p], width);
     particleKey[p] = blockOf(base);
-    reach[particleKey[p]] |= 1u << reachBits(base, width);  // which neighbour-shift combinations are needed
+    if (p == 0 || particleKey[p] != particleKey[p - 1]) shifts = &reach[particleKey[p]];
+    *shifts |= 1u << reachBits(base, width);  // which neighbour-shift combinations are needed
   }
   // 2. Every block a stencil touches: owned ones are kept, the others are ghosts.
   std::vector<BlockKey> mine, ghosts;
@@ -80,7 +83,8 @@ void BlockGrid<D>::activate(const Vec<D>* x, std::size_t count, int width, const
     }
   }
   particleBlock_.resize(count);
-  for (std::size_t p = 0; p < count; ++p) particleBlock_[p] = local_.at(particleKey[p]);
+  for (std::size_t p = 0; p < count; ++p)
+    particleBlock_[p] = p > 0 && particleKey[p] == particleKey[p - 1] ? particleBlock_[p - 1] : local_.at(particleKey[p]);
 
   // 5. The halo: every ghost node is a leaf whose root is the same node on the owner.
   std::vector<PetscInt> leaves;

@@ -93,13 +93,18 @@ struct ElasticResponse {
   double wave_speed;
 };
 
+// s: the SVD of F.
 template <int D>
-inline ElasticResponse<D> elasticResponse(const Elasticity& e, const Mat<D>& F, double rho0) {
-  const Svd<D> s = svd(F);
+inline ElasticResponse<D> elasticResponse(const Elasticity& e, const Mat<D>& F, const Svd<D>& s, double rho0) {
   const Mat<D> tau = e.model == Model::NeoHookean  // exact zero at F = I, like kirchhoff()
                          ? kirchhoff<D>(e, F)
                          : Mat<D>(s.U * principalKirchhoff<D>(e, s.sigma).asDiagonal() * s.U.transpose());
   return {tau, waveSpeedFromSigma<D>(e, s.sigma, rho0)};
+}
+
+template <int D>
+inline ElasticResponse<D> elasticResponse(const Elasticity& e, const Mat<D>& F, double rho0) {
+  return elasticResponse<D>(e, F, svd(F), rho0);
 }
 
 }  // namespace caldera

@@ -140,9 +140,9 @@ struct PlasticUpdate {
 // The per-particle plasticity step: F = U exp(h_trial) V^T -> U exp(h) V^T, plus τ of the result
 // so the next P2G needs no second SVD. On the elastic branch F is left untouched (bitwise), unless
 // a singular value was below kSigmaFloor (inverted or collapsed F), which is then rebuilt.
+// s: the SVD of F (the simulation decomposes its particles in vectorised batches).
 template <int D>
-inline PlasticUpdate<D> projectDeformation(const Elasticity& e, const DruckerPrager& dp, Mat<D>& F) {
-  const Svd<D> s = svd(F);
+inline PlasticUpdate<D> projectDeformation(const Elasticity& e, const DruckerPrager& dp, Mat<D>& F, const Svd<D>& s) {
   const Vec<D> h_trial = henckyStrain<D>(s.sigma);
   const Projection<D> pr = projectPrincipal<D>(e, dp, h_trial);
   PlasticUpdate<D> out;
@@ -161,6 +161,11 @@ inline PlasticUpdate<D> projectDeformation(const Elasticity& e, const DruckerPra
   out.tau = s.U * pr.tau.asDiagonal() * s.U.transpose();
   out.fhat = pr.kind == ReturnCase::Elastic ? s.sigma : Vec<D>(pr.h.array().exp().matrix());
   return out;
+}
+
+template <int D>
+inline PlasticUpdate<D> projectDeformation(const Elasticity& e, const DruckerPrager& dp, Mat<D>& F) {
+  return projectDeformation<D>(e, dp, F, svd(F));
 }
 
 }  // namespace caldera

@@ -3,8 +3,6 @@
 #include "core/error.hpp"
 #include "io/checkpoint.hpp"
 #include "io/output.hpp"
-#include "material/elasticity.hpp"
-#include "material/return_mapping.hpp"
 #include "parallel/metis_partition.hpp"
 #include "parallel/migration.hpp"
 #include "particles/seeding.hpp"
@@ -286,19 +284,17 @@ void Simulation<D>::updateStress() {
 template <int D>
 template <bool Thermal>
 void Simulation<D>::updateStressWith() {
-  Mat<D>* F = P_.template as<Mat<D>>(mechanics_->F);
-  Mat<D>* tau = P_.template as<Mat<D>>(mechanics_->stress);
   const double* material = P_.data(P_.material);
   const double* mass = P_.data(P_.mass);
   const double* V0 = P_.data(P_.volume0);
-  double* c = P_.data(waveSpeed_);
   double* theta = temperature_ >= 0 ? P_.data(temperature_) : nullptr;
   const double* liquid = liquidFraction_ >= 0 ? P_.data(liquidFraction_) : nullptr;
   const bool expansion = scene_.has(Effect::ThermalExpansion), heating = scene_.has(Effect::PlasticHeating);
+  const ConstitutiveFields f{mechanics_->F, mechanics_->stress, waveSpeed_, plasticStrain_, returnCase_};
   double cmax = 0, dissipated = 0;
   PlasticityReport report;
-  // The parameters of particle p (at its temperature when couplings are on) and its elastic F_E.
-  auto state = [&](std::size_t p, Material& m, double& stretch) {
+  // The parameters of particle p (at its temperature when couplings are on) and its thermal stretch.
+  auto at = [&](std::size_t p, Material& m, double& stretch) {
     const Material& base = materials_[static_cast<int>(material[p])];
     stretch = 1;
     if constexpr (Thermal) {
@@ -308,47 +304,23 @@ void Simulation<D>::updateStressWith() {
       m = base;
     }
   };
-  if (returnCase_ >= 0) {  // sand: the return mapping gives the projected F and its stress
+  if (returnCase_ >= 0) {
     auto t = timers_.scope(Stage::Plasticity);
-    double* eps = P_.data(plasticStrain_);
-    double* kind = P_.data(returnCase_);
-    Material m;
-    double stretch;
-    for (std::size_t p = 0; p < P_.size(); ++p) {
-      if (!materials_[static_cast<int>(material[p])].yield) continue;
-      state(p, m, stretch);
-      Mat<D> Fe = Thermal ? Mat<D>(F[p] / stretch) : F[p];
-      const PlasticUpdate<D> u = projectDeformation<D>(m.elasticity, *m.yield, Fe);
-      F[p] = Thermal ? Mat<D>(Fe * stretch) : Fe;
-      tau[p] = u.tau;
-      eps[p] += u.plastic_strain_increment;
-      kind[p] = static_cast<double>(u.kind);
-      (u.kind == ReturnCase::Elastic ? report.elastic : u.kind == ReturnCase::Tip ? report.tip : report.projected)++;
-      report.max_iterations = std::max(report.max_iterations, u.iterations);
+    // Plastic heating: the elastic energy the projection removed becomes heat on the particle.
+    auto heat = [&](std::size_t p, const Material& m, double removed) {
       if constexpr (Thermal) {
-        if (heating) {  // the elastic energy the projection removed becomes heat on the particle
-          const double q = m.spec->taylor_quinney.value_or(0) * V0[p] * (u.psi_trial - u.psi_projected);
+        if (heating) {
+          const double q = m.spec->taylor_quinney.value_or(0) * V0[p] * removed;
           theta[p] += q / (mass[p] * m.spec->specific_heat);
           dissipated += q;
         }
       }
-      c[p] = waveSpeedFromSigma<D>(m.elasticity, u.fhat, m.spec->density);
-      cmax = std::max(cmax, c[p]);
-    }
+    };
+    cmax = updatePlasticity<D>(materials_, P_, f, at, heat, report);
   }
   {
     auto t = timers_.scope(Stage::Stress);
-    Material m;
-    double stretch;
-    for (std::size_t p = 0; p < P_.size(); ++p) {
-      if (materials_[static_cast<int>(material[p])].yield) continue;
-      state(p, m, stretch);
-      const Mat<D> Fe = Thermal ? Mat<D>(F[p] / stretch) : F[p];
-      const ElasticResponse<D> r = elasticResponse<D>(m.elasticity, Fe, m.spec->density);
-      tau[p] = r.tau;
-      c[p] = r.wave_speed;
-      cmax = std::max(cmax, c[p]);
-    }
+    cmax = std::max(cmax, updateElasticStress<D>(materials_, P_, f, at));
   }
   maxWaveSpeed_ = cmax;
   double sums[4] = {static_cast<double>(report.elastic), static_cast<double>(report.tip),

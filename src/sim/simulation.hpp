@@ -6,6 +6,7 @@
 #include "heat/heat_conduction.hpp"
 #include "scene/scene.hpp"
 #include "particles/particles.hpp"
+#include "material/constitutive_update.hpp"
 #include "material/materials.hpp"
 #include "sim/stages.hpp"
 #include "transfer/momentum_transfer.hpp"
@@ -30,11 +31,6 @@ struct Totals {
   double total_energy() const { return kinetic + potential + elastic + thermal; }
 };
 
-// What the sand kernel did in the last step (global counts).
-struct PlasticityReport {
-  Index elastic = 0, tip = 0, projected = 0;
-  int max_iterations = 0;
-};
 
 // What a repartition did (global values).
 struct RebalanceReport {
@@ -80,7 +76,7 @@ class Simulation {
   const StageTimers& timers() const { return timers_; }
   const Scene& scene() const { return scene_; }
   const BlockGrid<D>& grid() const { return grid_; }
-  const PlasticityReport& plasticity() const { return plasticityReport_; }
+  const PlasticityReport& plasticity() const { return plasticityReport_; }  // last step, global counts
   const HeatStepReport& heatReport() const { return heatReport_; }
   // Heat added by plastic heating so far (J, all ranks).
   double plasticHeat() const { return plasticHeat_; }

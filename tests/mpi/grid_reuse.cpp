@@ -4,6 +4,7 @@
 // twice, reusing the grid and rebuilding it every step. Checked after every step: every particle
 // field on every rank is bitwise the same in both runs, in the same order; the reusing run
 // skipped rebuilds (fewer than half the steps) and the other rebuilt every step; particles migrated.
+// A rebalance half-way changes the partition in both.
 #include "scene/scene.hpp"
 #include "sim/simulation.hpp"
 
@@ -34,7 +35,10 @@ Scene sandColumn() {
   } else {
     os << "bodies:\n  - {shape: box, lower: [0.22, 0.06, 0.22], upper: [0.38, 0.3, 0.38], material: sand}\n";
   }
-  os << "boundaries: {default: {type: separating, friction: 0.5}}\noutput: {write: false}\n";
+  // No rebalance from the measured step cost (wall time differs between the two runs); the test
+  // asks for one at a fixed step instead.
+  os << "boundaries: {default: {type: separating, friction: 0.5}}\n"
+     << "parallel: {rebalance_threshold: 1.0e9}\noutput: {write: false}\n";
   return parseScene(os.str(), "grid-reuse");
 }
 
@@ -49,6 +53,7 @@ void reuseIsExact() {
     ASSERT_EQ(dt, rebuild.stableTimeStep()) << D << "D step " << s;
     reuse.step(dt);
     rebuild.step(dt);
+    if (s == steps / 2) reuse.rebalance(), rebuild.rebalance();  // a new partition forces a rebuild
     const auto& a = reuse.particles().fields();
     const auto& b = rebuild.particles().fields();
     ASSERT_EQ(reuse.particles().size(), rebuild.particles().size()) << D << "D step " << s;

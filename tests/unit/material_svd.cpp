@@ -12,8 +12,7 @@ using caldera::testing_support::randomRotation;
 namespace {
 
 template <int D>
-void expectValidSvd(const Mat<D>& F, double relTol = 1e-13) {
-  const Svd<D> s = svd(F);
+void expectValid(const Mat<D>& F, const Svd<D>& s, double relTol) {
   const double scale = F.norm();
   EXPECT_LE((s.U * s.sigma.asDiagonal() * s.V.transpose() - F).norm(), relTol * scale) << F;
   EXPECT_LE((s.U.transpose() * s.U - Mat<D>::Identity()).norm(), 1e-13);
@@ -22,7 +21,28 @@ void expectValidSvd(const Mat<D>& F, double relTol = 1e-13) {
   EXPECT_NEAR(s.V.determinant(), 1.0, 1e-13);
   for (int i = 0; i + 1 < D; ++i) EXPECT_GE(s.sigma(i), std::abs(s.sigma(i + 1)) * (1 - 1e-14));
   for (int i = 0; i + 1 < D; ++i) EXPECT_GE(s.sigma(i), 0);
-  if (F.determinant() < 0) EXPECT_LT(s.sigma(D - 1), 0);
+  if (F.determinant() < 0) {
+    EXPECT_LT(s.sigma(D - 1), 0);
+  }
+}
+
+// svd(F), and svdLanes with F in a batch: lane 5 among other matrices, and lane 0 among different
+// ones, which must give bitwise the same result (a particle's SVD does not depend on its batch).
+template <int D>
+void expectValidSvd(const Mat<D>& F, double relTol = 1e-13) {
+  expectValid<D>(F, svd(F), relTol);
+  Mat<D> a[8], b[8];
+  Svd<D> sa[8], sb[8];
+  for (int l = 0; l < 8; ++l) {
+    a[l] = Mat<D>::Identity() + 0.1 * l * Mat<D>::Ones();
+    b[l] = (1.0 + l) * Mat<D>::Identity();
+  }
+  a[5] = F;
+  b[0] = F;
+  svdLanes<D, 8>(a, sa);
+  svdLanes<D, 8>(b, sb);
+  expectValid<D>(F, sa[5], relTol);
+  EXPECT_TRUE(sa[5].U == sb[0].U && sa[5].sigma == sb[0].sigma && sa[5].V == sb[0].V) << "batch-dependent SVD of\n" << F;
 }
 
 template <int D>
