@@ -42,9 +42,22 @@ Scene sandColumn() {
   return parseScene(os.str(), "grid-reuse");
 }
 
+// A small elastic body thrown into the floor corner: few particles, so steps where a leading
+// particle's stencil reaches a new block while no particle changes block are common.
+Scene thrownBody() {
+  return parseScene("dimension: 2\ndomain: {lower: [0, 0], upper: [0.4, 0.4], dx: 0.01}\n"
+                    "time: {end: 1, cfl: 0.4, dt_max: 2.0e-4}\neffects: [mechanics, gravity]\n"
+                    "materials:\n  - {name: jelly, model: fixed_corotated, density: 1000, youngs_modulus: 1.0e5, "
+                    "poisson_ratio: 0.3}\n"
+                    "bodies:\n  - {shape: box, lower: [0.2, 0.05], upper: [0.23, 0.08], material: jelly, "
+                    "particles_per_cell: 4, velocity: [3.0, -2.0]}\n"
+                    "boundaries: {default: {type: separating, friction: 0.5}}\n"
+                    "parallel: {rebalance_threshold: 1.0e9}\noutput: {write: false}\n",
+                    "grid-reuse-thrown");
+}
+
 template <int D>
-void reuseIsExact() {
-  const Scene scene = sandColumn<D>();
+void reuseIsExact(const Scene& scene = sandColumn<D>()) {
   Simulation<D> reuse(PETSC_COMM_WORLD, scene), rebuild(PETSC_COMM_WORLD, scene);
   rebuild.rebuildGridEveryStep(true);
   const int steps = 150;
@@ -63,7 +76,7 @@ void reuseIsExact() {
   }
   unsigned long migrated = reuse.particlesMigrated(), total = 0;
   MPI_Allreduce(&migrated, &total, 1, MPI_UNSIGNED_LONG, MPI_SUM, PETSC_COMM_WORLD);
-  EXPECT_GT(total, 0u) << "the column must cross the partition";
+  EXPECT_GT(total, 0u) << "the body must cross the partition";
   EXPECT_EQ(rebuild.gridRebuilds(), steps + 1);  // the constructor's and one per step
   EXPECT_LT(reuse.gridRebuilds(), steps / 2);
   int rank;
@@ -75,6 +88,7 @@ void reuseIsExact() {
 
 TEST(GridReuse, BitwiseEqualToRebuilding2D) { reuseIsExact<2>(); }
 TEST(GridReuse, BitwiseEqualToRebuilding3D) { reuseIsExact<3>(); }
+TEST(GridReuse, BitwiseEqualToRebuildingThrownBody) { reuseIsExact<2>(thrownBody()); }
 
 }  // namespace
 }  // namespace caldera
