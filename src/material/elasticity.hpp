@@ -38,6 +38,7 @@ inline double energyDensity(const Elasticity& e, const Mat<D>& F) {
 template <int D>
 inline double largestEigenvalue(const PrincipalTangent<D>& t) {
   if (t.c == 0) return t.diag.maxCoeff();
+  if (t.diag.minCoeff() == t.diag.maxCoeff()) return t.diag(0) + D * t.c;  // a I + c 1 1^T (stvk_hencky)
   if constexpr (D == 2) {
     const double mean = 0.5 * (t.diag(0) + t.diag(1)) + t.c, half = 0.5 * (t.diag(0) - t.diag(1));
     return mean + std::hypot(half, t.c);
@@ -92,13 +93,18 @@ struct ElasticResponse {
   double wave_speed;
 };
 
+// s: the SVD of F.
 template <int D>
-inline ElasticResponse<D> elasticResponse(const Elasticity& e, const Mat<D>& F, double rho0) {
-  const Svd<D> s = svd(F);
+inline ElasticResponse<D> elasticResponse(const Elasticity& e, const Mat<D>& F, const Svd<D>& s, double rho0) {
   const Mat<D> tau = e.model == Model::NeoHookean  // exact zero at F = I, like kirchhoff()
                          ? kirchhoff<D>(e, F)
                          : Mat<D>(s.U * principalKirchhoff<D>(e, s.sigma).asDiagonal() * s.U.transpose());
   return {tau, waveSpeedFromSigma<D>(e, s.sigma, rho0)};
+}
+
+template <int D>
+inline ElasticResponse<D> elasticResponse(const Elasticity& e, const Mat<D>& F, double rho0) {
+  return elasticResponse<D>(e, F, svd(F), rho0);
 }
 
 }  // namespace caldera

@@ -6,6 +6,7 @@
 #include "heat/heat_conduction.hpp"
 #include "scene/scene.hpp"
 #include "particles/particles.hpp"
+#include "material/constitutive_update.hpp"
 #include "material/materials.hpp"
 #include "sim/stages.hpp"
 #include "transfer/momentum_transfer.hpp"
@@ -31,11 +32,6 @@ struct Totals {
   double total_energy() const { return kinetic + potential + elastic + thermal; }
 };
 
-// What the sand kernel did in the last step (global counts).
-struct PlasticityReport {
-  Index elastic = 0, tip = 0, projected = 0;
-  int max_iterations = 0;
-};
 
 // What a repartition did (global values).
 struct RebalanceReport {
@@ -111,7 +107,7 @@ class Simulation {
   const StageTimers& timers() const { return timers_; }
   const Scene& scene() const { return scene_; }
   const BlockGrid<D>& grid() const { return grid_; }
-  const PlasticityReport& plasticity() const { return plasticityReport_; }
+  const PlasticityReport& plasticity() const { return plasticityReport_; }  // last step, global counts
   const HeatStepReport& heatReport() const { return heatReport_; }
   long heatSolves() const { return heatSolves_; }
   // Heat added by plastic heating so far (J, all ranks).
@@ -124,6 +120,12 @@ class Simulation {
   const Partition& partition() const { return partition_; }
   // Particles that got so far past a wall plane that their stencil left the lattice (local count).
   std::size_t particlesEscaped() const { return escaped_; }
+  // Grid rebuilds (activation + sort) so far. The grid is rebuilt only when a particle changed its
+  // base block or the +1 neighbours its stencil reaches, or particles changed rank; otherwise the
+  // rebuild would give the same grid and order. rebuildGridEveryStep(true) turns the reuse off
+  // (the test that reuse is exact compares the two).
+  long gridRebuilds() const { return gridRebuilds_; }
+  void rebuildGridEveryStep(bool always) { alwaysRebuild_ = always; }
   // The stage summary table (rank 0 prints it).
   std::string summary() const;
 
@@ -139,6 +141,7 @@ class Simulation {
   std::vector<std::pair<BlockKey, double>> blockWeights() const;  // this rank's blocks, particle counts
   void maybeRebalance();          // repartition when the cost model is too uneven
   void activateGrid();
+  bool gridCurrent() const;  // would activateGrid() rebuild the same grid? Collective.
   void sortParticles();
   void updateStress();        // elastic stress, or return mapping for sand; the wave speed
   template <bool Thermal> void updateStressWith();
@@ -184,6 +187,11 @@ class Simulation {
   double lastDt_ = 0;
   std::size_t migrated_ = 0, escaped_ = 0;
   std::vector<int> migrationPeers_;
+  // Grid reuse: each particle's reach bits at the last rebuild (its block is grid_.particleBlock()),
+  // and whether particles or the partition changed since.
+  std::vector<unsigned char> reach_;
+  bool gridStale_ = true, alwaysRebuild_ = false;
+  long gridRebuilds_ = 0;
   RebalanceReport lastRebalance_;
   int rebalances_ = 0;
   long particleSteps_ = 0;  // local particles summed over steps
