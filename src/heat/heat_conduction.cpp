@@ -9,11 +9,14 @@
 
 #include "core/error.hpp"
 #include "core/petsc_check.hpp"
+#include "heat/heat_stencil.hpp"
+#include "heat/temperature_limiter.hpp"
 #include "transfer/stencil.hpp"
 
 #include <petscksp.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -52,8 +55,10 @@ struct HeatConduction<D>::Impl {
   Scene scene;
   Particles<D>& P;
   FieldId T, Tprev = -1;
-  int order = 2;
-  double flipWeight = 1;  // 1 = FLIP, 0 = PIC
+  FieldId gradT = -1;      // grad theta_p, carried only with heat.transfer = affine
+  int order = 1;           // heat.kernel's B-spline order
+  int gridWidth = 3;       // the stencil width the grid was activated for (scene.kernel)
+  double flipWeight = 1;   // 1 = FLIP, 0 = PIC (and affine)
   enum class Integrator { BackwardEuler, BDF2, CrankNicolson } integrator = Integrator::BackwardEuler;
   bool matrixFree = false;
 
@@ -62,8 +67,10 @@ struct HeatConduction<D>::Impl {
   std::size_t L = 0, O = 0, np = 0;
   bool haveGeometry = false;
 
-  // Per particle (geometry): m_p c_p, kappa_p V_p, fixed region temperature (NaN if none).
+  // Per particle (geometry): m_p c_p, kappa_p V_p, fixed region temperature (NaN if none), the
+  // local block of the heat stencil's base node.
   std::vector<double> mc, kv, fixedT;
+  std::vector<int> hblock;
   // Per local node.
   std::vector<double> M, Hdiag, source, prescribed, gid;
   std::vector<int> state;
@@ -101,7 +108,10 @@ struct HeatConduction<D>::Impl {
   Impl(MPI_Comm c, const Scene& s, Particles<D>& p, FieldId t) : comm(c), scene(s), P(p), T(t) {
     CALDERA_MPI(MPI_Comm_rank(comm, &rank));
     CALDERA_MPI(MPI_Comm_size(comm, &ranks));
-    order = static_cast<int>(scene.kernel);
+    order = static_cast<int>(scene.heat.kernel);
+    gridWidth = static_cast<int>(scene.kernel) + 1;
+    if (order > static_cast<int>(scene.kernel))
+      throw InputError("heat.kernel must not be wider than kernel: the grid is activated for kernel's stencil");
     const auto& h = scene.heat;
     if (h.integrator == "backward_euler") integrator = Integrator::BackwardEuler;
     else if (h.integrator == "bdf2") integrator = Integrator::BDF2;
@@ -110,7 +120,10 @@ struct HeatConduction<D>::Impl {
     if (h.transfer == "pic") flipWeight = 0;
     else if (h.transfer == "flip") flipWeight = 1;
     else if (h.transfer == "blend") flipWeight = h.flip_blend;
-    else throw InputError("heat.transfer: unknown '" + h.transfer + "'; allowed: pic, flip, blend");
+    else if (h.transfer == "affine") flipWeight = 0;
+    else throw InputError("heat.transfer: unknown '" + h.transfer + "'; allowed: pic, flip, blend, affine");
+    // The affine transfer's particle gradient exists only when it is used (effects cost nothing).
+    if (h.transfer == "affine") gradT = P.add("temperature_gradient", D, FieldKind::Real, "K/m");
     if (h.operator_type == "matrix_free") matrixFree = true;
     else if (h.operator_type != "assembled")
       throw InputError("heat.operator: unknown '" + h.operator_type + "'; allowed: assembled, matrix_free");
@@ -159,7 +172,8 @@ struct HeatConduction<D>::Impl {
     const double* V0 = P.data(P.volume0);
     const int Fid = P.find("F");
     const Mat<D>* F = Fid >= 0 ? P.template as<Mat<D>>(Fid) : nullptr;
-    const int* block = g.particleBlock().data();
+    hblock = stencilBlocks<D>(g, xp, np, gridWidth, K::width);
+    const int* block = hblock.data();
 
     // Per-particle coefficients. V_p = det(F) V0 when mechanics deforms the body.
     mc.resize(np);
@@ -315,7 +329,7 @@ struct HeatConduction<D>::Impl {
     slotVal.assign(L * S2, 0.0);
     slotCol.assign(L * S2, -1);
     const Vec<D>* xp = P.template as<Vec<D>>(P.x);
-    const int* block = grid->particleBlock().data();
+    const int* block = hblock.data();
     for (std::size_t p = 0; p < np; ++p) {
       st.compute(*grid, xp[p], block[p]);
       for (int s = 0; s < S; ++s) {
@@ -458,7 +472,7 @@ struct HeatConduction<D>::Impl {
   void applyH(const double* in, double* out) {
     std::fill(out, out + L, 0.0);
     const Vec<D>* xp = P.template as<Vec<D>>(P.x);
-    const int* block = grid->particleBlock().data();
+    const int* block = hblock.data();
     Stencil<D, K> st;
     for (std::size_t p = 0; p < np; ++p) {
       st.compute(*grid, xp[p], block[p]);
@@ -489,6 +503,30 @@ struct HeatConduction<D>::Impl {
     CALDERA_PETSC(MatSetValuesCOO(A, cooVal.data(), INSERT_VALUES));
   }
 
+  // The range no step may leave: the particle temperatures at its start and every prescribed value.
+  // A heating source or flux opens the upper bound, a cooling one the lower.
+  std::array<double, 2> temperatureBounds(const double* tp) const {
+    double b[2] = {std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()};  // lo, -hi
+    auto take = [&](double t) {
+      b[0] = std::min(b[0], t);
+      b[1] = std::min(b[1], -t);
+    };
+    for (std::size_t p = 0; p < np; ++p)
+      if (mc[p] > 0) take(tp[p]);
+    for (const auto& w : scene.walls)
+      if (w.temperature) take(*w.temperature);
+    for (const auto& r : scene.heat.fixed) take(r.temperature);
+    CALDERA_MPI(MPI_Allreduce(MPI_IN_PLACE, b, 2, MPI_DOUBLE, MPI_MIN, comm));
+    double lo = b[0], hi = -b[1];
+    for (const auto& w : scene.walls)
+      if (w.heat_flux && *w.heat_flux > 0) hi = std::numeric_limits<double>::infinity();
+      else if (w.heat_flux && *w.heat_flux < 0) lo = -std::numeric_limits<double>::infinity();
+    for (const auto& src : scene.heat.sources)
+      if (src.power_density > 0) hi = std::numeric_limits<double>::infinity();
+      else if (src.power_density < 0) lo = -std::numeric_limits<double>::infinity();
+    return {lo, hi};
+  }
+
   // ---------------------------------------------------------------------------------------------
   template <class K>
   HeatStepReport step(const BlockGrid<D>& g, double dt, long stepNo, bool moved) {
@@ -515,14 +553,19 @@ struct HeatConduction<D>::Impl {
     const Vec<D>* xp = P.template as<Vec<D>>(P.x);
     double* tp = P.data(T);
     const double* tprev = Tprev >= 0 ? P.data(Tprev) : nullptr;
-    const int* block = g.particleBlock().data();
+    const int* block = hblock.data();
+    const Vec<D>* gp = gradT >= 0 ? P.template as<Vec<D>>(gradT) : nullptr;
+    const std::array<double, 2> bounds = temperatureBounds(tp);
     Stencil<D, K> st;
     work.assign(L * C, 0.0);
     for (std::size_t p = 0; p < np; ++p) {
       st.compute(g, xp[p], block[p]);
       for (int s = 0; s < st.size; ++s) {
         double* n = work.data() + static_cast<std::size_t>(st.node[s]) * C;
-        n[0] += st.weight[s] * mc[p] * (persistent ? tp[p] - particleLast[p] : tp[p]);
+        // Affine: theta_p + grad theta_p . (x_i - x_p). sum_i N_i (x_i - x_p) = 0, so the energy
+        // sum_i M_i theta_i is sum_p m c theta_p whatever the gradients are.
+        const double t = gp ? tp[p] + gp[p].dot(st.offset[s]) : persistent ? tp[p] - particleLast[p] : tp[p];
+        n[0] += st.weight[s] * mc[p] * t;
         if (historyFromParticles) n[1] += st.weight[s] * mc[p] * tprev[p];
       }
     }
@@ -607,7 +650,11 @@ struct HeatConduction<D>::Impl {
     g.copyOwnersToGhosts(work.data(), 2);
 
     // G2P: blend of FLIP (theta_p += sum N (theta^{n+1} - theta^n)) and PIC (sum N theta^{n+1}).
+    // Affine is PIC plus the gradient sum grad Phi_i (theta_i - theta_p) with the operator's grad Phi
+    // (MLS, or the hat gradient for linear); subtracting theta_p makes nodes outside the body
+    // (inactive) count as theta_p instead of 0.
     double* tprevW = Tprev >= 0 ? P.data(Tprev) : nullptr;
+    Vec<D>* gw = gradT >= 0 ? P.template as<Vec<D>>(gradT) : nullptr;
     for (std::size_t p = 0; p < np; ++p) {
       st.compute(g, xp[p], block[p]);
       double pic = 0, inc = 0, wsum = 0;
@@ -622,11 +669,21 @@ struct HeatConduction<D>::Impl {
       if (tprevW) tprevW[p] = tp[p];
       if (!std::isnan(fixedT[p])) {
         tp[p] = fixedT[p];
+        if (gw) gw[p].setZero();
         continue;
       }
       if (!(wsum > 0)) continue;  // no thermal mass around (c = 0): keep the temperature
       tp[p] = flipWeight * (tp[p] + inc) + (1 - flipWeight) * pic / wsum;
+      if (gw) {
+        Vec<D> grad = Vec<D>::Zero();
+        for (int s = 0; s < st.size; ++s)
+          if (state[st.node[s]] != kInactive) grad += (work[2 * st.node[s] + 1] - tp[p]) * st.gradient[s];
+        gw[p] = grad;
+      }
     }
+    const LimiterReport lim =
+        limitTemperatures<D, K>(comm, g, xp, block, np, mc.data(), fixedT.data(), bounds[0], bounds[1], tp, work);
+    rep.clipped = lim.clipped;
     particleLast.assign(tp, tp + np);
     nodalState.assign(thetaNew.begin(), thetaNew.begin() + O);
     stateValid = true;

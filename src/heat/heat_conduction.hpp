@@ -19,14 +19,15 @@ struct HeatStepReport {
   double residual = 0;       // final residual norm
   int unknowns = 0;          // global number of nodes with M_i > 0
   bool reassembled = false;  // false when the matrix (and preconditioner) were reused
+  long clipped = 0;          // particles the temperature limiter held inside the bounds
   double assemble_seconds = 0, setup_seconds = 0, solve_seconds = 0;
 };
 
 template <int D>
 class HeatConduction {
  public:
-  // `temperature` is the particle field holding theta_p (K), already seeded. `kernelOrder` is the
-  // B-spline order the grid was activated with. Options prefix: "heat_".
+  // `temperature` is the particle field holding theta_p (K), already seeded. The grid must be
+  // activated for scene.kernel's stencil; heat uses scene.heat.kernel (no wider). Options prefix: "heat_".
   HeatConduction(MPI_Comm comm, const Scene& scene, Particles<D>& particles, FieldId temperature);
   ~HeatConduction();
 

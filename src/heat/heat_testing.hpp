@@ -29,6 +29,8 @@ inline Scene scene(int D, const Vector& lower, const Vector& upper, double dx, i
   s.dx = dx;
   s.block_size = 4;
   s.kernel = static_cast<KernelOrder>(kernelOrder);
+  s.heat.kernel = s.kernel;  // the tests choose the heat kernel with the grid's
+  s.heat.transfer = "flip";
   s.effects = {Effect::Heat};
   s.boundary_cells = 1;
   for (std::size_t m = 0; m < materials.size(); ++m) {

@@ -57,7 +57,7 @@ SceneSchema buildSchema() {
   boundaries.push_back("cells");
   s.keys["boundaries"] = boundaries;
   s.keys["boundaries.*"] = {"type", "friction", "temperature", "heat_flux"};
-  s.keys["heat"] = {"integrator", "transfer", "flip_blend", "operator", "dt", "sources", "fixed"};
+  s.keys["heat"] = {"integrator", "kernel", "transfer", "flip_blend", "operator", "dt", "sources", "fixed"};
   s.keys["heat.sources[]"] = {"lower", "upper", "power_density"};
   s.keys["heat.fixed[]"] = {"lower", "upper", "temperature"};
   s.keys["output"] = {"directory", "write", "checkpoint_every_frames"};
@@ -71,7 +71,8 @@ SceneSchema buildSchema() {
   s.choices["bodies[].shape"] = {"box", "sphere", "file"};
   s.choices["boundaries.*.type"] = {"sticky", "slip", "separating"};  // order = WallType
   s.choices["heat.integrator"] = {"backward_euler", "bdf2", "crank_nicolson"};
-  s.choices["heat.transfer"] = {"pic", "flip", "blend"};
+  s.choices["heat.kernel"] = {"linear", "quadratic", "cubic"};  // order = KernelOrder - 1
+  s.choices["heat.transfer"] = {"pic", "flip", "blend", "affine"};
   s.choices["heat.operator"] = {"assembled", "matrix_free"};
   s.choices["parallel.partitioner"] = {"sfc", "metis"};
   return s;
@@ -464,6 +465,12 @@ class SceneReader {
     h.keys(keysOf("heat"));
     HeatSpec& heat = s_.heat;
     heat.integrator = h["integrator"].choice(heat.integrator, choicesOf("heat.integrator"));
+    // The heat stencil must lie inside the grid's (activated for `kernel`): order <= kernel's.
+    heat.kernel = static_cast<KernelOrder>(
+        1 + indexIn(choicesOf("heat.kernel"), h["kernel"].choice("linear", choicesOf("heat.kernel"))));
+    if (heat.kernel > s_.kernel)
+      h["kernel"].fail("must not be wider than kernel (" + choicesOf("kernel").at(static_cast<int>(s_.kernel) - 1) +
+                       "): the grid is activated for that kernel's stencil");
     heat.transfer = h["transfer"].choice(heat.transfer, choicesOf("heat.transfer"));
     heat.flip_blend = h["flip_blend"].number(heat.flip_blend, interval(0, 1, false, false));
     heat.operator_type = h["operator"].choice(heat.operator_type, choicesOf("heat.operator"));
@@ -619,7 +626,8 @@ std::string describe(const Scene& s) {
 
   if (s.has(Effect::Heat)) {
     const HeatSpec& h = s.heat;
-    o << "heat\n  integrator " << h.integrator << ", transfer " << h.transfer;
+    o << "heat\n  integrator " << h.integrator << ", kernel " << choicesOf("heat.kernel").at(static_cast<int>(h.kernel) - 1)
+      << ", transfer " << h.transfer;
     if (h.transfer == "blend") o << " (flip " << fmt(h.flip_blend) << ")";
     o << ", operator " << h.operator_type << ", dt "
       << (h.dt > 0 ? fmt(h.dt) + " s" : "from time step control") << "\n";

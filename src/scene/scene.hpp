@@ -88,7 +88,8 @@ struct FixedTemperatureRegion {  // particles inside the box are held at a tempe
 
 struct HeatSpec {
   std::string integrator = "backward_euler";  // backward_euler | bdf2 | crank_nicolson
-  std::string transfer = "flip";              // pic | flip | blend
+  KernelOrder kernel = KernelOrder::Linear;    // B-spline of the heat operator and transfers (<= kernel)
+  std::string transfer = "affine";            // pic | flip | blend | affine
   double flip_blend = 1.0;                    // 1 = pure FLIP, 0 = pure PIC (for "blend")
   std::string operator_type = "assembled";    // assembled | matrix_free
   double dt = 0;                              // heat-only scenes: fixed time step (0 = from time.dt_max)

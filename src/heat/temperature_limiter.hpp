@@ -1,0 +1,118 @@
+// Bounds on the particle temperatures (docs/heat.md, "Bounds"). Conduction creates no new extrema,
+// but the discrete transfers can (FLIP increments beside a front, the affine P2G, a quadratic H
+// that is not an M-matrix). After G2P every particle is clipped to [lo, hi], and the energy m c dT
+// it lost or gained is handed back to particles that still have room in the same direction:
+// first through the grid (each node passes on what its particles clipped, in proportion to
+// weight x room, up to the room around it), then what is left over globally, in proportion to
+// the room that remains. Each particle takes at most its room, so the result stays in [lo, hi]
+// and sum m c theta is unchanged up to round-off.
+#pragma once
+#include "core/error.hpp"
+#include "grid/block_grid.hpp"
+#include "transfer/stencil.hpp"
+
+#include <mpi.h>
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <vector>
+
+namespace caldera {
+
+struct LimiterReport {
+  long clipped = 0;          // particles that left [lo, hi] this step (all ranks)
+  double energy = 0;         // sum of |m c dT| clipped (J)
+  double global = 0;         // part of it that had to be moved beyond the node neighbourhood (J)
+};
+
+template <int D, class K>
+LimiterReport limitTemperatures(MPI_Comm comm, const BlockGrid<D>& g, const Vec<D>* x, const int* block,
+                                std::size_t np, const double* mc, const double* fixedT, double lo, double hi,
+                                double* theta, std::vector<double>& work) {
+  LimiterReport rep;
+  // Clip; excess[p] = energy above hi (> 0) or below lo (< 0).
+  std::vector<double> excess(np, 0.0);
+  // Particles of a fixed region (fixedT not NaN) and without heat capacity take no part.
+  auto free = [&](std::size_t p) { return mc[p] > 0 && std::isnan(fixedT[p]); };
+  double sums[2] = {0, 0};  // clipped count, |energy|
+  for (std::size_t p = 0; p < np; ++p) {
+    if (!free(p)) continue;
+    const double t = std::clamp(theta[p], lo, hi);
+    if (t == theta[p]) continue;
+    excess[p] = mc[p] * (theta[p] - t);
+    theta[p] = t;
+    sums[0] += 1;
+    sums[1] += std::abs(excess[p]);
+  }
+  CALDERA_MPI(MPI_Allreduce(MPI_IN_PLACE, sums, 2, MPI_DOUBLE, MPI_SUM, comm));
+  rep.clipped = static_cast<long>(sums[0]);
+  rep.energy = sums[1];
+  if (rep.clipped == 0) return rep;
+
+  // An open bound (a source or a flux can take the body past it) clips nothing and needs no room.
+  auto roomUp = [&](std::size_t p) { return free(p) && std::isfinite(hi) ? mc[p] * (hi - theta[p]) : 0.0; };
+  auto roomDown = [&](std::size_t p) { return free(p) && std::isfinite(lo) ? mc[p] * (theta[p] - lo) : 0.0; };
+
+  // Local pass. Per node: [heat to give, heat to take, room up, room down].
+  const std::size_t L = g.localNodes(), O = g.ownedNodes();
+  work.assign(L * 4, 0.0);
+  Stencil<D, K, false> st;
+  for (std::size_t p = 0; p < np; ++p) {
+    st.compute(g, x[p], block[p]);
+    const double up = roomUp(p), down = roomDown(p), give = std::max(excess[p], 0.0), take = std::max(-excess[p], 0.0);
+    for (int s = 0; s < st.size; ++s) {
+      double* n = work.data() + static_cast<std::size_t>(st.node[s]) * 4;
+      const double w = st.weight[s];
+      n[0] += w * give;
+      n[1] += w * take;
+      n[2] += w * up;
+      n[3] += w * down;
+    }
+  }
+  g.sumGhostsToOwners(work.data(), 4);
+  // Owners turn it into fractions of the room handed out; what does not fit is left over.
+  double left[2] = {0, 0};
+  for (std::size_t i = 0; i < O; ++i) {
+    double* n = work.data() + i * 4;
+    const double fu = n[2] > 0 ? std::min(1.0, n[0] / n[2]) : 0.0, fd = n[3] > 0 ? std::min(1.0, n[1] / n[3]) : 0.0;
+    left[0] += n[0] - fu * n[2];
+    left[1] += n[1] - fd * n[3];
+    n[0] = fu;
+    n[1] = fd;
+  }
+  for (std::size_t i = O; i < L; ++i) work[i * 4] = work[i * 4 + 1] = 0;
+  g.copyOwnersToGhosts(work.data(), 4);
+  for (std::size_t p = 0; p < np; ++p) {
+    st.compute(g, x[p], block[p]);
+    double fu = 0, fd = 0;
+    for (int s = 0; s < st.size; ++s) {
+      const double* n = work.data() + static_cast<std::size_t>(st.node[s]) * 4;
+      fu += st.weight[s] * n[0];
+      fd += st.weight[s] * n[1];
+    }
+    const double up = roomUp(p), down = roomDown(p);
+    if (up > 0 || down > 0) theta[p] += (fu * up - fd * down) / mc[p];
+  }
+
+  // Global pass for the left-over, in proportion to the room that remains.
+  double room[4] = {left[0], left[1], 0, 0};
+  for (std::size_t p = 0; p < np; ++p) {
+    room[2] += roomUp(p);
+    room[3] += roomDown(p);
+  }
+  CALDERA_MPI(MPI_Allreduce(MPI_IN_PLACE, room, 4, MPI_DOUBLE, MPI_SUM, comm));
+  rep.global = room[0] + room[1];
+  if (room[0] > room[2] || room[1] > room[3])
+    throw NumericalError("heat: the temperature limiter has no room for the clipped energy (the bounds " +
+                         std::to_string(lo) + " .. " + std::to_string(hi) + " K cannot hold the body's energy)");
+  const double fu = room[2] > 0 ? room[0] / room[2] : 0.0, fd = room[3] > 0 ? room[1] / room[3] : 0.0;
+  if (fu > 0 || fd > 0)
+    for (std::size_t p = 0; p < np; ++p) {
+      const double up = roomUp(p), down = roomDown(p);
+      if (up > 0 || down > 0) theta[p] += (fu * up - fd * down) / mc[p];
+    }
+  return rep;
+}
+
+}  // namespace caldera
