@@ -15,7 +15,7 @@ Resumable: a case whose folder holds a result.json (for the same settings) is no
 folder (or pass --force) to rerun it. The default study folder is output/studies/<name>.
 
 Study file keys:
-  name, kind (heat_mode | sand_collapse), description
+  name, kind (heat_mode | heat_mode_rotated | sand_collapse), description
   base:      the scene (a YAML mapping, as in docs/scene.md); output is set by the runner
   analysis:  parameters of the kind (see HeatMode / SandCollapse below)
   defaults:  settings applied to every case (same keys as sweeps)
@@ -25,6 +25,7 @@ Setting keys: a dotted path into the scene (`domain.dx`, `kernel`, `heat.integra
 `time.cfl`, `materials.0.model`), or one of the runner's own keys:
   ppc        particles per cell per axis (n: n^dimension per cell)
   steps      heat: number of time steps to the end time (heat.dt = end / steps)
+  cells      heat_mode_rotated: cells across the body (dx = length / cells)
   petsc      PETSc options passed on the command line, e.g. "-heat_ksp_rtol 1e-6 -heat_pc_type gamg"
 """
 import argparse
@@ -47,7 +48,7 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 DEFAULT_STUDIES = ["scripts/studies/heat.yaml", "scripts/studies/sand.yaml"]
 MPI_ENV = {"OMPI_ALLOW_RUN_AS_ROOT": "1", "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM": "1",
            "OMPI_MCA_rmaps_base_oversubscribe": "1", "OMP_NUM_THREADS": "1"}
-RUNNER_KEYS = ("ppc", "steps", "petsc", "H0")  # read by the runner, not scene keys
+RUNNER_KEYS = ("ppc", "steps", "petsc", "H0", "cells")  # read by the runner, not scene keys
 
 
 # ----------------------------------------------------------------------------------------------
@@ -259,7 +260,98 @@ class SandCollapse:
                 "max_speed_end": float(np.max(np.linalg.norm(v1, axis=1))), "time": frames["last"]["time"]}
 
 
-KINDS = {"heat_mode": HeatMode, "sand_collapse": SandCollapse}
+class HeatModeRotated:
+    """An insulated cube of side L, rotated so that no face is a grid face, holding its slowest
+    cosine mode theta = T0 + A prod cos(pi xi_a / L) (xi: body coordinates) that decays at
+    lambda = D pi^2 kappa / (rho c L^2). Setting `cells` (cells across the body) sets dx = L / cells;
+    `ppc` particles per cell per axis on a lattice of the body. Written: 4 frames. Measured: the
+    mode amplitude a(t) = sum m phi theta' / sum m phi^2 at frames 1 and 4, the decay rate between
+    them (frame 1, a quarter of the run, so a transfer's one-time projection at the first step is
+    not counted as decay) and its relative error against lambda (negative: too slow); the relative
+    L2 error at the end; lumped_fe: the rate error of lumped linear FE on a grid-aligned cube with
+    the same cells (its eigenvalue 2 (1 - cos(pi/cells)) / dx^2 per axis), for comparison.
+    analysis: {T0, amplitude, decay, length, angles_deg: [about z, about y, about x]}."""
+
+    @staticmethod
+    def frame_of(folder, which):
+        import h5py
+        frames = sorted(f for f in os.listdir(folder) if re.fullmatch(r"frame_\d+\.h5", f))
+        with h5py.File(os.path.join(folder, frames[which]), "r") as h:
+            g = h["particles"]
+            return {k: g[k][...] for k in g.keys()}, float(h.attrs["time"])
+
+    @staticmethod
+    def rotation(a):
+        z, y, x = (math.radians(v) for v in a.get("angles_deg", [30.0, 20.0, 10.0]))
+        Rz = np.array([[math.cos(z), -math.sin(z), 0], [math.sin(z), math.cos(z), 0], [0, 0, 1]])
+        Ry = np.array([[math.cos(y), 0, math.sin(y)], [0, 1, 0], [-math.sin(y), 0, math.cos(y)]])
+        Rx = np.array([[1, 0, 0], [0, math.cos(x), -math.sin(x)], [0, math.sin(x), math.cos(x)]])
+        return Rz @ Ry @ Rx
+
+    @staticmethod
+    def scene(study, settings, folder):
+        scene = copy.deepcopy(study["base"])
+        for k, v in settings.items():
+            if k not in RUNNER_KEYS:
+                set_path(scene, k, v)
+        a = study.get("analysis", {})
+        D = 3
+        L = float(a.get("length", 1.0))
+        cells = int(settings.get("cells", 8))
+        dx = L / cells
+        mat = scene["materials"][0]
+        rho, c, kappa = float(mat["density"]), float(mat["specific_heat"]), float(mat["conductivity"])
+        rate = D * math.pi ** 2 * kappa / (rho * c * L * L)
+        t_end = float(a.get("decay", 0.5)) / rate
+        steps = int(settings.get("steps", 32))
+        scene["dimension"] = D
+        half = dx * math.ceil(0.5 * math.sqrt(3) * L / dx + 4)  # circumradius plus a margin, whole cells
+        scene["domain"] = {"lower": [-half] * 3, "upper": [half] * 3, "dx": dx}
+        scene["time"] = dict(scene.get("time", {}), end=t_end, frames=4, dt_max=t_end / steps,
+                             dt_min=min(1e-12, t_end / steps))
+        scene.setdefault("heat", {})["dt"] = t_end / steps
+        n = int(settings.get("ppc", 2))
+        s = dx / n
+        axis = (np.arange(cells * n) + 0.5) * s
+        xi = np.stack([g.ravel() for g in np.meshgrid(axis, axis, axis, indexing="ij")], axis=1)
+        x = (xi - 0.5 * L) @ HeatModeRotated.rotation(a).T
+        T0, A = float(a.get("T0", 300.0)), float(a.get("amplitude", 100.0))
+        theta = T0 + A * np.prod(np.cos(math.pi * xi / L), axis=1)
+        volume = s ** D
+        data = np.column_stack([x, theta, np.full(len(x), rho * volume), np.full(len(x), volume)])
+        np.savetxt(os.path.join(folder, "particles.csv"), data, delimiter=",",
+                   header="x,y,z,temperature,mass,volume", comments="", fmt="%.17g")
+        scene["bodies"] = [{"shape": "file", "path": "particles.csv", "material": mat["name"], "temperature": T0}]
+        return scene, {"t_end": t_end, "particles": len(x)}
+
+    @staticmethod
+    def analyse(study, settings, folder, scene):
+        a = study.get("analysis", {})
+        L = float(a.get("length", 1.0))
+        cells = int(settings.get("cells", 8))
+        mat = scene["materials"][0]
+        rho, c, kappa = float(mat["density"]), float(mat["specific_heat"]), float(mat["conductivity"])
+        rate = 3 * math.pi ** 2 * kappa / (rho * c * L * L)
+        T0, A = float(a.get("T0", 300.0)), float(a.get("amplitude", 100.0))
+        R = HeatModeRotated.rotation(a)
+        amp = []
+        for which in (1, -1):
+            f, t = HeatModeRotated.frame_of(folder, which)
+            xi = f["position"] @ R + 0.5 * L
+            phi = np.prod(np.cos(math.pi * xi / L), axis=1)
+            m = f["mass"]
+            amp.append((t, float(np.sum(m * phi * (f["temperature"] - T0)) / np.sum(m * phi * phi)), f, phi))
+        (t1, a1, _, _), (t2, a2, f, phi) = amp
+        measured = math.log(a1 / a2) / (t2 - t1)
+        exact = A * phi * math.exp(-rate * t2)
+        err = float(np.sqrt(np.sum((f["temperature"] - T0 - exact) ** 2) / np.sum(exact ** 2)))
+        fe = 2 * cells ** 2 * (1 - math.cos(math.pi / cells)) / math.pi ** 2
+        return {"error": abs(measured / rate - 1), "rate_error": measured / rate - 1, "l2_error": err,
+                "lumped_fe_rate_error": fe - 1, "time": t2,
+                "min": float(np.min(f["temperature"])), "max": float(np.max(f["temperature"]))}
+
+
+KINDS = {"heat_mode": HeatMode, "heat_mode_rotated": HeatModeRotated, "sand_collapse": SandCollapse}
 
 
 # ----------------------------------------------------------------------------------------------

@@ -10,6 +10,7 @@
 #include "core/error.hpp"
 #include "core/petsc_check.hpp"
 #include "heat/heat_stencil.hpp"
+#include "heat/heat_stiffness.hpp"
 #include "heat/temperature_limiter.hpp"
 #include "transfer/stencil.hpp"
 
@@ -58,7 +59,7 @@ struct HeatConduction<D>::Impl {
   FieldId gradT = -1;      // grad theta_p, carried only with heat.transfer = affine
   int order = 1;           // heat.kernel's B-spline order
   int gridWidth = 3;       // the stencil width the grid was activated for (scene.kernel)
-  double flipWeight = 1;   // 1 = FLIP, 0 = PIC (and affine)
+  double flipWeight = 1;   // 1 = FLIP, 0 = PIC (affine: flip_blend)
   enum class Integrator { BackwardEuler, BDF2, CrankNicolson } integrator = Integrator::BackwardEuler;
   bool matrixFree = false;
 
@@ -120,10 +121,17 @@ struct HeatConduction<D>::Impl {
     if (h.transfer == "pic") flipWeight = 0;
     else if (h.transfer == "flip") flipWeight = 1;
     else if (h.transfer == "blend") flipWeight = h.flip_blend;
-    else if (h.transfer == "affine") flipWeight = 0;
+    else if (h.transfer == "affine") flipWeight = h.flip_blend;  // 1 (default): affine FLIP; 0: APIC
     else throw InputError("heat.transfer: unknown '" + h.transfer + "'; allowed: pic, flip, blend, affine");
     // The affine transfer's particle gradient exists only when it is used (effects cost nothing).
-    if (h.transfer == "affine") gradT = P.add("temperature_gradient", D, FieldKind::Real, "K/m");
+    // A new field starts as NaN, "not known yet": the first step estimates it (estimateGradients).
+    // A restarted run finds the field in the checkpoint and keeps it.
+    if (h.transfer == "affine") {
+      const bool fresh = !P.has("temperature_gradient");
+      gradT = P.add("temperature_gradient", D, FieldKind::Real, "K/m");
+      if (fresh)
+        for (std::size_t p = 0; p < P.size(); ++p) P.template as<Vec<D>>(gradT)[p].setConstant(std::numeric_limits<double>::quiet_NaN());
+    }
     if (h.operator_type == "matrix_free") matrixFree = true;
     else if (h.operator_type != "assembled")
       throw InputError("heat.operator: unknown '" + h.operator_type + "'; allowed: assembled, matrix_free");
@@ -226,7 +234,8 @@ struct HeatConduction<D>::Impl {
           n[1] += w * mc[p];
           n[2] += w * mc[p] * fixedT[p];
         }
-        n[3] += kv[p] * st.gradient[s].squaredNorm();
+        if constexpr (K::mls) n[3] += kv[p] * st.gradient[s].squaredNorm();
+        else n[3] += kv[p] * lumpedEntry<D>(st, s, s, g.lattice().dx);
         n[4] += w * input[p];
       }
     }
@@ -330,6 +339,7 @@ struct HeatConduction<D>::Impl {
     slotCol.assign(L * S2, -1);
     const Vec<D>* xp = P.template as<Vec<D>>(P.x);
     const int* block = hblock.data();
+    const double dx = grid->lattice().dx;
     for (std::size_t p = 0; p < np; ++p) {
       st.compute(*grid, xp[p], block[p]);
       for (int s = 0; s < S; ++s) {
@@ -341,7 +351,8 @@ struct HeatConduction<D>::Impl {
         for (int t = 0; t < S; ++t) {
           const int j = st.node[t];
           if (state[j] != kFree) continue;  // prescribed columns are lifted to the right-hand side
-          row[slot[s][t]] += gs.dot(st.gradient[t]);
+          if constexpr (K::mls) row[slot[s][t]] += gs.dot(st.gradient[t]);
+          else row[slot[s][t]] += kv[p] * lumpedEntry<D>(st, s, t, dx);
           col[slot[s][t]] = j;
         }
       }
@@ -476,6 +487,12 @@ struct HeatConduction<D>::Impl {
     Stencil<D, K> st;
     for (std::size_t p = 0; p < np; ++p) {
       st.compute(*grid, xp[p], block[p]);
+      if constexpr (!K::mls) {
+        applyLumped<D>(
+            st, kv[p], grid->lattice().dx, [&](int s) { return in[st.node[s]]; },
+            [&](int s, double v) { out[st.node[s]] += v; }, [&](int s) { return state[st.node[s]] == kInactive; });
+        continue;
+      }
       Vec<D> gp = Vec<D>::Zero();
       for (int s = 0; s < st.size; ++s)
         if (state[st.node[s]] != kInactive) gp += in[st.node[s]] * st.gradient[s];
@@ -501,6 +518,63 @@ struct HeatConduction<D>::Impl {
     for (std::size_t k = 0; k < nH; ++k) cooVal[k] = cH * hval[k];
     for (PetscInt k = 0; k < nLocal; ++k) cooVal[nH + k] = cM * M[freeOwned[k]] / dt;
     CALDERA_PETSC(MatSetValuesCOO(A, cooVal.data(), INSERT_VALUES));
+  }
+
+  // Gradients not known yet (NaN: seeded particles) are taken from a plain P2G of theta_p, so the
+  // first affine P2G of a smooth field is not the plain P2G's O(dx^2) smoothing. Collective.
+  template <class K>
+  void estimateGradients(const BlockGrid<D>& g) {
+    Vec<D>* gp = P.template as<Vec<D>>(gradT);
+    int unknown = 0;
+    for (std::size_t p = 0; p < np && !unknown; ++p) unknown = std::isnan(gp[p][0]);
+    CALDERA_MPI(MPI_Allreduce(MPI_IN_PLACE, &unknown, 1, MPI_INT, MPI_MAX, comm));
+    if (!unknown) return;
+    const Vec<D>* xp = P.template as<Vec<D>>(P.x);
+    const double* tp = P.data(T);
+    Stencil<D, K> st;
+    work.assign(L, 0.0);
+    for (std::size_t p = 0; p < np; ++p) {
+      st.compute(g, xp[p], hblock[p]);
+      for (int s = 0; s < st.size; ++s) work[st.node[s]] += st.weight[s] * mc[p] * tp[p];
+    }
+    g.sumGhostsToOwners(work.data(), 1);
+    for (std::size_t i = 0; i < O; ++i) work[i] = M[i] > 0 ? work[i] / M[i] : 0.0;
+    g.copyOwnersToGhosts(work.data(), 1);
+    for (std::size_t p = 0; p < np; ++p) {
+      if (!std::isnan(gp[p][0])) continue;
+      st.compute(g, xp[p], hblock[p]);
+      Vec<D> grad = Vec<D>::Zero();
+      if (mc[p] > 0 && std::isnan(fixedT[p]))
+        for (int s = 0; s < st.size; ++s)
+          if (state[st.node[s]] != kInactive) grad += (work[st.node[s]] - tp[p]) * st.gradient[s];
+      gp[p] = grad;
+    }
+  }
+
+  // FLIP keeps on the particles whatever theta_p - interp(theta_i) the P2G leaves, for ever. One sweep
+  // theta_i += P2G(theta_p - interp(theta_i)) (one Jacobi step, with the lumped mass, towards the
+  // least-squares fit of theta_p by interpolated nodal values) removes most of that residual's
+  // smooth part. Energy: FLIP moves only increments, so the particles' sum m c theta does not
+  // depend on theta_i^n. Collective.
+  template <class K>
+  void projectOnGrid(const BlockGrid<D>& g, const double* tp) {
+    const Vec<D>* xp = P.template as<Vec<D>>(P.x);
+    Stencil<D, K, false> st;
+    work2.assign(L, 0.0);
+    std::copy(theta.begin(), theta.begin() + O, work2.begin());
+    g.copyOwnersToGhosts(work2.data(), 1);
+    work.assign(L, 0.0);
+    for (std::size_t p = 0; p < np; ++p) {
+      if (!(mc[p] > 0)) continue;
+      st.compute(g, xp[p], hblock[p]);
+      double interp = 0;
+      for (int s = 0; s < st.size; ++s) interp += st.weight[s] * work2[st.node[s]];
+      const double r = mc[p] * (tp[p] - interp);
+      for (int s = 0; s < st.size; ++s) work[st.node[s]] += st.weight[s] * r;
+    }
+    g.sumGhostsToOwners(work.data(), 1);
+    for (std::size_t i = 0; i < O; ++i)
+      if (M[i] > 0) theta[i] += work[i] / M[i];
   }
 
   // The range no step may leave: the particle temperatures at its start and every prescribed value.
@@ -554,6 +628,7 @@ struct HeatConduction<D>::Impl {
     double* tp = P.data(T);
     const double* tprev = Tprev >= 0 ? P.data(Tprev) : nullptr;
     const int* block = hblock.data();
+    if (gradT >= 0) estimateGradients<K>(g);
     const Vec<D>* gp = gradT >= 0 ? P.template as<Vec<D>>(gradT) : nullptr;
     const std::array<double, 2> bounds = temperatureBounds(tp);
     Stencil<D, K> st;
@@ -564,7 +639,7 @@ struct HeatConduction<D>::Impl {
         double* n = work.data() + static_cast<std::size_t>(st.node[s]) * C;
         // Affine: theta_p + grad theta_p . (x_i - x_p). sum_i N_i (x_i - x_p) = 0, so the energy
         // sum_i M_i theta_i is sum_p m c theta_p whatever the gradients are.
-        const double t = gp ? tp[p] + gp[p].dot(st.offset[s]) : persistent ? tp[p] - particleLast[p] : tp[p];
+        const double t = persistent ? tp[p] - particleLast[p] : gp ? tp[p] + gp[p].dot(st.offset[s]) : tp[p];
         n[0] += st.weight[s] * mc[p] * t;
         if (historyFromParticles) n[1] += st.weight[s] * mc[p] * tprev[p];
       }
@@ -578,6 +653,7 @@ struct HeatConduction<D>::Impl {
         if (historyFromParticles) thetaPrev[i] = work[i * C + 1] / M[i];
         else if (bdf2) thetaPrev[i] = theta[i] - increment[i];
       }
+    if (gp && !persistent && flipWeight > 0) projectOnGrid<K>(g, tp);
 
     // Right-hand side on free owned nodes.
     //   BE:   M/dt theta^n                         + h - H_FD theta_D
@@ -650,7 +726,7 @@ struct HeatConduction<D>::Impl {
     g.copyOwnersToGhosts(work.data(), 2);
 
     // G2P: blend of FLIP (theta_p += sum N (theta^{n+1} - theta^n)) and PIC (sum N theta^{n+1}).
-    // Affine is PIC plus the gradient sum grad Phi_i (theta_i - theta_p) with the operator's grad Phi
+    // Affine also sets the gradient sum grad Phi_i (theta_i - theta_p) with the operator's grad Phi
     // (MLS, or the hat gradient for linear); subtracting theta_p makes nodes outside the body
     // (inactive) count as theta_p instead of 0.
     double* tprevW = Tprev >= 0 ? P.data(Tprev) : nullptr;
@@ -672,7 +748,10 @@ struct HeatConduction<D>::Impl {
         if (gw) gw[p].setZero();
         continue;
       }
-      if (!(wsum > 0)) continue;  // no thermal mass around (c = 0): keep the temperature
+      if (!(wsum > 0)) {  // no thermal mass around (c = 0): keep the temperature
+        if (gw) gw[p].setZero();
+        continue;
+      }
       tp[p] = flipWeight * (tp[p] + inc) + (1 - flipWeight) * pic / wsum;
       if (gw) {
         Vec<D> grad = Vec<D>::Zero();

@@ -628,7 +628,7 @@ std::string describe(const Scene& s) {
     const HeatSpec& h = s.heat;
     o << "heat\n  integrator " << h.integrator << ", kernel " << choicesOf("heat.kernel").at(static_cast<int>(h.kernel) - 1)
       << ", transfer " << h.transfer;
-    if (h.transfer == "blend") o << " (flip " << fmt(h.flip_blend) << ")";
+    if (h.transfer == "blend" || h.transfer == "affine") o << " (flip " << fmt(h.flip_blend) << ")";
     o << ", operator " << h.operator_type << ", dt "
       << (h.dt > 0 ? fmt(h.dt) + " s" : "from time step control") << "\n";
     for (const auto& src : h.sources)

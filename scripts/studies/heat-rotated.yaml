@@ -1,0 +1,41 @@
+# Heat accuracy per cell across the body: the slowest cosine mode of an insulated 3D cube rotated
+# by 30, 20 and 10 degrees (about z, y, x) so that no face is a grid face. Error: the decay rate's
+# relative error between a quarter of the run and its end (the mode decays by exp(-0.5)).
+#   scripts/study.py run scripts/studies/heat-rotated.yaml [--out DIR]
+name: heat-rotated
+kind: heat_mode_rotated
+description: >
+  Insulated cube (rho = c = kappa = 1, side 1) rotated 30/20/10 degrees in the grid, slowest cosine
+  mode of 100 K on 300 K, run until it has decayed by exp(-0.5), 2x2x2 particles per cell, BDF2 with
+  32 steps (its time error, ~1e-4 in the rate, is far below the space error). Error: relative
+  error of the decay rate (negative: too slow); lumped_fe_rate_error is lumped linear FE on a
+  grid-aligned cube of the same cells.
+cost: step
+analysis: {T0: 300.0, amplitude: 100.0, decay: 0.5, length: 1.0, angles_deg: [30.0, 20.0, 10.0]}
+base:
+  dimension: 3
+  domain: {lower: [-1, -1, -1], upper: [1, 1, 1], dx: 0.125}
+  kernel: quadratic
+  time: {end: 1.0}
+  effects: [heat]
+  materials:
+    - {name: cube, model: fixed_corotated, density: 1.0, youngs_modulus: 1.0, poisson_ratio: 0.3,
+       specific_heat: 1.0, conductivity: 1.0}
+  bodies: []
+  heat: {integrator: bdf2}
+defaults: {cells: 8, ppc: 2, steps: 32}
+sweeps:
+  - name: cells x transfer (linear heat kernel)
+    set: {heat.kernel: linear}
+    product: {cells: [8, 12, 16], heat.transfer: [affine, flip, pic]}
+  - name: cells x transfer (quadratic heat kernel)
+    set: {heat.kernel: quadratic}
+    product: {cells: [8, 12, 16], heat.transfer: [affine, flip, pic]}
+  - name: cubic heat kernel
+    set: {heat.kernel: cubic, kernel: cubic}
+    product: {cells: [8, 16], heat.transfer: [affine, flip]}
+  - name: blend
+    set: {heat.kernel: linear, heat.transfer: blend}
+    product: {cells: [8, 16], heat.flip_blend: [0.5, 0.9]}
+  - name: 32 cells across (defaults)
+    cases: [{cells: 32}]
