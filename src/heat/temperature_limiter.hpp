@@ -5,7 +5,8 @@
 // first through the grid (each node passes on what its particles clipped, in proportion to
 // weight x room, up to the room around it), then what is left over globally, in proportion to
 // the room that remains. Each particle takes at most its room, so the result stays in [lo, hi]
-// and sum m c theta is unchanged up to round-off.
+// (up to 1e-12 relative: round-off beyond a bound is not clipped) and sum m c theta is unchanged
+// up to round-off.
 #pragma once
 #include "core/error.hpp"
 #include "grid/block_grid.hpp"
@@ -36,10 +37,12 @@ LimiterReport limitTemperatures(MPI_Comm comm, const BlockGrid<D>& g, const Vec<
   // Particles of a fixed region (fixedT not NaN) and without heat capacity take no part.
   auto free = [&](std::size_t p) { return mc[p] > 0 && std::isnan(fixedT[p]); };
   double sums[2] = {0, 0};  // clipped count, |energy|
+  // Round-off beyond a bound (a uniform body at the bound comes back as bound +- 1 ulp) is left
+  // alone: there may be no room anywhere to hand it to.
+  const double tol = 1e-12 * std::max(std::isfinite(lo) ? std::abs(lo) : 0.0, std::isfinite(hi) ? std::abs(hi) : 0.0);
   for (std::size_t p = 0; p < np; ++p) {
-    if (!free(p)) continue;
+    if (!free(p) || (theta[p] >= lo - tol && theta[p] <= hi + tol)) continue;
     const double t = std::clamp(theta[p], lo, hi);
-    if (t == theta[p]) continue;
     excess[p] = mc[p] * (theta[p] - t);
     theta[p] = t;
     sums[0] += 1;
@@ -51,8 +54,8 @@ LimiterReport limitTemperatures(MPI_Comm comm, const BlockGrid<D>& g, const Vec<
   if (rep.clipped == 0) return rep;
 
   // An open bound (a source or a flux can take the body past it) clips nothing and needs no room.
-  auto roomUp = [&](std::size_t p) { return free(p) && std::isfinite(hi) ? mc[p] * (hi - theta[p]) : 0.0; };
-  auto roomDown = [&](std::size_t p) { return free(p) && std::isfinite(lo) ? mc[p] * (theta[p] - lo) : 0.0; };
+  auto roomUp = [&](std::size_t p) { return free(p) && std::isfinite(hi) ? mc[p] * std::max(hi - theta[p], 0.0) : 0.0; };
+  auto roomDown = [&](std::size_t p) { return free(p) && std::isfinite(lo) ? mc[p] * std::max(theta[p] - lo, 0.0) : 0.0; };
 
   // Local pass. Per node: [heat to give, heat to take, room up, room down].
   const std::size_t L = g.localNodes(), O = g.ownedNodes();
@@ -76,8 +79,8 @@ LimiterReport limitTemperatures(MPI_Comm comm, const BlockGrid<D>& g, const Vec<
   for (std::size_t i = 0; i < O; ++i) {
     double* n = work.data() + i * 4;
     const double fu = n[2] > 0 ? std::min(1.0, n[0] / n[2]) : 0.0, fd = n[3] > 0 ? std::min(1.0, n[1] / n[3]) : 0.0;
-    left[0] += n[0] - fu * n[2];
-    left[1] += n[1] - fd * n[3];
+    left[0] += std::max(n[0] - fu * n[2], 0.0);  // (round-off may leave -1 ulp)
+    left[1] += std::max(n[1] - fd * n[3], 0.0);
     n[0] = fu;
     n[1] = fd;
   }

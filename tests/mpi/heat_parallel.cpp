@@ -26,11 +26,18 @@ int worldRank() {
 }
 
 // A scene with everything switched on: two materials, a prescribed wall, a flux wall, a source.
+// `transfer` "affine" runs linear heat under the quadratic grid with the affine transfer, blended
+// with PIC (flip_blend 0.7) so that the affine P2G runs every step, not only on the first.
 template <int D>
-Scene richScene(const std::string& integrator, const std::string& op = "assembled") {
+Scene richScene(const std::string& integrator, const std::string& op = "assembled", const std::string& transfer = "flip") {
   Scene s = scene(D, Vector(D, 0.0), Vector(D, 1.0), D == 2 ? 1.0 / 32 : 1.0 / 12, 2, {{1000, 800, 2.0}, {2500, 500, 60.0}});
   s.heat.integrator = integrator;
   s.heat.operator_type = op;
+  s.heat.transfer = transfer;
+  if (transfer == "affine") {
+    s.heat.kernel = KernelOrder::Linear;
+    s.heat.flip_blend = 0.7;
+  }
   s.boundary_cells = 3;
   s.walls[2].temperature = 280.0;  // y lower: the body reaches into its band
   s.walls[1].heat_flux = 2e3;      // x upper
@@ -47,8 +54,9 @@ void fillRich(HeatRun<D>& r) {
 }
 
 template <int D>
-std::vector<std::pair<long, double>> runRich(MPI_Comm comm, const std::string& integrator, int steps, const std::string& op) {
-  HeatRun<D> r(comm, richScene<D>(integrator, op));
+std::vector<std::pair<long, double>> runRich(MPI_Comm comm, const std::string& integrator, int steps, const std::string& op,
+                                             const std::string& transfer) {
+  HeatRun<D> r(comm, richScene<D>(integrator, op, transfer));
   fillRich(r);
   r.start();
   const double dt = 20.0;
@@ -57,11 +65,11 @@ std::vector<std::pair<long, double>> runRich(MPI_Comm comm, const std::string& i
 }
 
 template <int D>
-void oneVsTwo(const std::string& integrator, const std::string& op = "assembled") {
+void oneVsTwo(const std::string& integrator, const std::string& op = "assembled", const std::string& transfer = "flip") {
   self();  // the split is collective: every rank takes part before rank 0 uses it alone
-  const auto two = runRich<D>(PETSC_COMM_WORLD, integrator, 10, op);
+  const auto two = runRich<D>(PETSC_COMM_WORLD, integrator, 10, op, transfer);
   if (worldRank() == 0) {
-    const auto one = runRich<D>(self(), integrator, 10, op);
+    const auto one = runRich<D>(self(), integrator, 10, op, transfer);
     ASSERT_EQ(one.size(), two.size());
     double worst = 0, change = 0;
     for (std::size_t k = 0; k < one.size(); ++k) {
@@ -69,13 +77,13 @@ void oneVsTwo(const std::string& integrator, const std::string& op = "assembled"
       worst = std::max(worst, std::abs(one[k].second - two[k].second));
     }
     // The run must have done something for the comparison to mean anything.
-    HeatRun<D> start(self(), richScene<D>(integrator, op));
+    HeatRun<D> start(self(), richScene<D>(integrator, op, transfer));
     fillRich(start);
     start.start();
     const auto initial = gatherTemperatures(self(), start.body);
     for (std::size_t k = 0; k < one.size(); ++k) change = std::max(change, std::abs(one[k].second - initial[k].second));
-    std::printf("%dD %s %s: max |theta_1 - theta_2| = %.2e K over %zu particles (max change %.2f K)\n", D,
-                integrator.c_str(), op.c_str(), worst, one.size(), change);
+    std::printf("%dD %s %s %s: max |theta_1 - theta_2| = %.2e K over %zu particles (max change %.2f K)\n", D,
+                integrator.c_str(), op.c_str(), transfer.c_str(), worst, one.size(), change);
     EXPECT_LT(worst, 1e-10 * 300);
     EXPECT_GT(change, 1.0);
   }
@@ -87,6 +95,8 @@ TEST(HeatParallel, OneVsTwoRanks2DBackwardEuler) { oneVsTwo<2>("backward_euler")
 TEST(HeatParallel, OneVsTwoRanks2DBdf2) { oneVsTwo<2>("bdf2"); }
 TEST(HeatParallel, OneVsTwoRanks2DCrankNicolsonMatrixFree) { oneVsTwo<2>("crank_nicolson", "matrix_free"); }
 TEST(HeatParallel, OneVsTwoRanks3DBackwardEuler) { oneVsTwo<3>("backward_euler"); }
+TEST(HeatParallel, OneVsTwoRanks2DAffineLinearHeat) { oneVsTwo<2>("backward_euler", "assembled", "affine"); }
+TEST(HeatParallel, OneVsTwoRanks3DAffineLinearHeatMatrixFree) { oneVsTwo<3>("bdf2", "matrix_free", "affine"); }
 
 TEST(HeatParallel, InsulatedConservationTwoRanks) {
   for (const char* integrator : {"backward_euler", "bdf2", "crank_nicolson"}) {

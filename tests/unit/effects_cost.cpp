@@ -17,7 +17,7 @@
 namespace caldera {
 namespace {
 
-std::string scene(const std::string& effects, bool sand) {
+std::string scene(const std::string& effects, bool sand, const std::string& transfer = "") {
   std::ostringstream os;
   os << "dimension: 2\ndomain: {lower: [0, 0], upper: [0.4, 0.4], dx: 0.02}\ntime: {end: 1.0, dt_max: 1.0e-3}\n"
      << "effects: [" << effects << "]\nmaterials:\n"
@@ -28,6 +28,7 @@ std::string scene(const std::string& effects, bool sand) {
      << "bodies:\n  - {shape: box, lower: [0.1, 0.04], upper: [0.3, 0.2], material: m, velocity: [0, -1], "
         "temperature: 320}\n";
   if (effects.find("heat") != std::string::npos) os << "boundaries: {y_lower: {temperature: 300}}\n";
+  if (!transfer.empty()) os << "heat: {transfer: " << transfer << "}\n";
   os << "output: {write: false}\n";
   return os.str();
 }
@@ -56,7 +57,7 @@ struct EffectRun {
   long calls_of(Stage s) const { return calls[static_cast<int>(s)]; }
 };
 
-EffectRun run(const std::string& effects, bool sand = false, int steps = 5) {
+EffectRun run(const std::string& effects, bool sand = false, int steps = 5, const std::string& transfer = "") {
   static bool logging = [] {
     PetscLogDefaultBegin();
     // PETSc 3.18 counts creations per class only when the object-create hook is set, which
@@ -71,7 +72,7 @@ EffectRun run(const std::string& effects, bool sand = false, int steps = 5) {
   const int ksp0 = creations(KSP_CLASSID), mat0 = creations(MAT_CLASSID), vec0 = creations(VEC_CLASSID);
   EffectRun r;
   {
-    Simulation<2> sim(PETSC_COMM_WORLD, parseScene(scene(effects, sand), "effects.yaml"));
+    Simulation<2> sim(PETSC_COMM_WORLD, parseScene(scene(effects, sand, transfer), "effects.yaml"));
     for (int n = 0; n < steps; ++n) sim.step(sim.stableTimeStep());
     for (const auto& f : sim.particles().fields()) r.fields.insert(f.name);
     for (int s = 0; s < static_cast<int>(Stage::Count); ++s) r.calls[s] = sim.timers().calls(static_cast<Stage>(s));
@@ -108,7 +109,7 @@ TEST(Effects, MechanicsOnlyHasNoHeatNoPlasticityNoPetscObjects) {
 
 TEST(Effects, HeatOnlyHasNoMechanics) {
   const EffectRun r = run("heat");
-  EXPECT_EQ(r.fields, with(kBase, {"temperature"}));
+  EXPECT_EQ(r.fields, with(kBase, {"temperature", "temperature_gradient"}));  // the default transfer is affine
   EXPECT_TRUE(r.hasHeat);
   EXPECT_EQ(r.calls_of(Stage::Heat), 5);
   // (Migration runs once, at construction: the initial distribution of the particles.)
@@ -120,6 +121,13 @@ TEST(Effects, HeatOnlyHasNoMechanics) {
   EXPECT_EQ(r.ksp, 1);
   EXPECT_GT(r.mat, 0);
   EXPECT_GT(r.vec, 0);
+}
+
+// The affine transfer's gradient exists only when that transfer is used.
+TEST(Effects, TemperatureGradientOnlyWithAffineTransfer) {
+  for (const char* transfer : {"pic", "flip", "blend"})
+    EXPECT_EQ(run("heat", false, 2, transfer).fields, with(kBase, {"temperature"})) << transfer;
+  EXPECT_EQ(run("heat", false, 2, "affine").fields, with(kBase, {"temperature", "temperature_gradient"}));
 }
 
 TEST(Effects, PlasticityOnlyWhereAsked) {
@@ -138,16 +146,16 @@ TEST(Effects, PlasticityOnlyWhereAsked) {
 
 TEST(Effects, CouplingsOnlyWhereAsked) {
   const EffectRun heat = run("mechanics, plasticity, heat", true);
-  EXPECT_EQ(heat.fields, with(kBase, {"F", "C", "stress", "wave_speed", "plastic_strain", "return_case", "temperature"}));
+  EXPECT_EQ(heat.fields, with(kBase, {"F", "C", "stress", "wave_speed", "plastic_strain", "return_case", "temperature", "temperature_gradient"}));
   EXPECT_EQ(heat.calls_of(Stage::Couplings), 0);
   EXPECT_EQ(heat.calls_of(Stage::Heat), 5);
   EXPECT_EQ(heat.ksp, 1);
   const EffectRun phase = run("mechanics, plasticity, heat, phase_change", true);
   EXPECT_EQ(phase.fields, with(kBase, {"F", "C", "stress", "wave_speed", "plastic_strain", "return_case", "temperature",
-                                       "latent_heat", "liquid_fraction"}));
+                                       "temperature_gradient", "latent_heat", "liquid_fraction"}));
   EXPECT_EQ(phase.calls_of(Stage::Couplings), 5);
   const EffectRun all = run("mechanics, plasticity, heat, thermal_expansion, plastic_heating", true);
-  EXPECT_EQ(all.fields, with(kBase, {"F", "C", "stress", "wave_speed", "plastic_strain", "return_case", "temperature"}));
+  EXPECT_EQ(all.fields, with(kBase, {"F", "C", "stress", "wave_speed", "plastic_strain", "return_case", "temperature", "temperature_gradient"}));
   EXPECT_EQ(all.calls_of(Stage::Couplings), 0);  // no phase change: its kernel never runs
 }
 

@@ -91,13 +91,16 @@ TEST(HeatOperator, Quadratic3DJittered) { checkProperties<3>(2, true); }
 
 namespace {
 
-// One particle at each cell centre of an n^D box, linear basis. Returns H and the node of each row.
+// One particle at each cell centre of an n^D box, linear heat basis, the grid activated for
+// `gridOrder` (1: heat only; 2: linear heat under quadratic mechanics). Returns H and each row's node.
 template <int D>
-std::pair<Eigen::MatrixXd, std::vector<IVec<D>>> cellCentreH(const IVec<D>& cells, double dx, double kappa) {
+std::pair<Eigen::MatrixXd, std::vector<IVec<D>>> cellCentreH(const IVec<D>& cells, double dx, double kappa,
+                                                           int gridOrder = 1) {
   MPI_Comm comm = PETSC_COMM_SELF;
   Vector lo(D, 0.0), hi(D);
   for (int a = 0; a < D; ++a) hi[a] = (cells[a] + 3) * dx;
   Scene s = scene(D, lo, hi, dx, 1, {{2.0, 3.0, kappa}});
+  s.kernel = static_cast<KernelOrder>(gridOrder);
   Body<D> body;
   Vec<D> a = Vec<D>::Zero(), b;
   for (int c = 0; c < D; ++c) b[c] = cells[c] * dx;
@@ -110,10 +113,11 @@ std::pair<Eigen::MatrixXd, std::vector<IVec<D>>> cellCentreH(const IVec<D>& cell
   return {H, node};
 }
 
-// One-point-quadrature multilinear stencil, built independently: per cell, the gradient of the
-// corner function at the centre is s_a / dx * (1/2)^(D-1) with s_a = +-1.
+// The finite-difference Laplacian on the cells, built independently: each cell's 2^(D-1) edges
+// along an axis are conductances kappa dx^D / dx^2 / 2^(D-1) (the cell's face area shared by them).
 template <int D>
 double expectedEntry(const IVec<D>& i, const IVec<D>& j, const IVec<D>& cells, double dx, double kappa) {
+  const double edge = kappa * std::pow(dx, D - 2) / std::pow(2.0, D - 1);
   double sum = 0;
   for (int c = 0; c < (1 << D); ++c) {  // the cells around node i: lower corner i - 1 + bits
     IVec<D> cell;
@@ -123,17 +127,17 @@ double expectedEntry(const IVec<D>& i, const IVec<D>& j, const IVec<D>& cells, d
       ok &= cell[a] >= 0 && cell[a] < cells[a] && (j[a] == cell[a] || j[a] == cell[a] + 1);
     }
     if (!ok) continue;
-    double dot = 0;
-    for (int a = 0; a < D; ++a) dot += (i[a] == cell[a] ? -1 : 1) * (j[a] == cell[a] ? -1 : 1);
-    sum += kappa * std::pow(dx, D) * std::pow(0.25, D - 1) * dot / (dx * dx);
+    const int differ = (j - i).cwiseAbs().sum();
+    if (differ == 0) sum += D * edge;  // one edge along each axis leaves node i in this cell
+    else if (differ == 1) sum -= edge;
   }
   return sum;
 }
 
 template <int D>
-void checkStencil(const IVec<D>& cells) {
+void checkStencil(const IVec<D>& cells, int gridOrder = 1) {
   const double dx = 0.1, kappa = 2.5;
-  auto [H, node] = cellCentreH<D>(cells, dx, kappa);
+  auto [H, node] = cellCentreH<D>(cells, dx, kappa, gridOrder);
   long nodes = 1;
   for (int a = 0; a < D; ++a) nodes *= cells[a] + 1;
   ASSERT_EQ(H.rows(), nodes);
@@ -142,8 +146,8 @@ void checkStencil(const IVec<D>& cells) {
     for (long c = 0; c < H.cols(); ++c)
       worst = std::max(worst, std::abs(H(r, c) - expectedEntry<D>(node[r], node[c], cells, dx, kappa)));
   EXPECT_LT(worst, 1e-13 * kappa);
-  // The interior row in numbers: 2D rotated 5-point kappa/2 [-1 0 -1; 0 4 0; -1 0 -1];
-  // 3D: centre 3/2, faces 1/4, edges -1/8, corners -3/16 (times kappa dx).
+  // The interior row in numbers: 2D 5-point kappa [0 -1 0; -1 4 -1; 0 -1 0]; 3D 7-point
+  // kappa dx (6 at the centre, -1 on the faces, 0 on edges and corners).
   for (long r = 0; r < H.rows(); ++r) {
     bool interior = true;
     for (int a = 0; a < D; ++a) interior &= node[r][a] > 0 && node[r][a] < cells[a];
@@ -155,8 +159,7 @@ void checkStencil(const IVec<D>& cells) {
         continue;
       }
       const int k = d.cwiseAbs().sum();
-      const double want = D == 2 ? kappa / 2 * (k == 0 ? 4 : k == 1 ? 0 : -1)
-                                 : kappa * dx * (k == 0 ? 1.5 : k == 1 ? 0.25 : k == 2 ? -0.125 : -3.0 / 16);
+      const double want = kappa * std::pow(dx, D - 2) * (k == 0 ? 2 * D : k == 1 ? -1 : 0);
       EXPECT_NEAR(H(r, c), want, 1e-13 * kappa) << "offset " << d.transpose();
     }
   }
@@ -166,6 +169,12 @@ void checkStencil(const IVec<D>& cells) {
 
 TEST(HeatOperator, FiniteDifferenceStencil2D) { checkStencil<2>(IVec<2>(6, 5)); }
 TEST(HeatOperator, FiniteDifferenceStencil3D) { checkStencil<3>(IVec<3>(4, 3, 5)); }
+// heat.kernel linear under a quadratic (and cubic) mechanics grid: the same matrix. The box spans
+// several 4-node blocks, so the linear stencil's base block differs from the grid's for some
+// particles (heat_stencil.hpp).
+TEST(HeatOperator, FiniteDifferenceStencilUnderQuadraticGrid2D) { checkStencil<2>(IVec<2>(9, 7), 2); }
+TEST(HeatOperator, FiniteDifferenceStencilUnderQuadraticGrid3D) { checkStencil<3>(IVec<3>(5, 6, 7), 2); }
+TEST(HeatOperator, FiniteDifferenceStencilUnderCubicGrid3D) { checkStencil<3>(IVec<3>(5, 6, 7), 3); }
 
 // 1D: on a strip one cell thick, H restricted to fields constant across the strip (R^T H R) is the
 // 1D three-point stencil kappa A / dx [-1 2 -1] with A = dx the strip's cross-section, exactly.

@@ -3,6 +3,7 @@
 // wall fluxes, fixed-temperature regions, the failure diagnostic, and the PETSc options files.
 #include "core/error.hpp"
 #include "heat/heat_testing.hpp"
+#include "heat/temperature_limiter.hpp"
 
 #include <gtest/gtest.h>
 
@@ -43,8 +44,10 @@ double variance(HeatRun<D>& r) {
 }
 
 template <int D>
-void conservation(const std::string& integrator, const std::string& transfer, int order) {
-  HeatRun<D> r(PETSC_COMM_WORLD, boxScene<D>(integrator, transfer, order));
+void conservation(const std::string& integrator, const std::string& transfer, int order, int heatOrder = 0) {
+  Scene s = boxScene<D>(integrator, transfer, order);
+  if (heatOrder) s.heat.kernel = static_cast<KernelOrder>(heatOrder);
+  HeatRun<D> r(PETSC_COMM_WORLD, s);
   fill(r);
   r.start();
   const double E0 = r.energy(), v0 = variance(r);
@@ -70,6 +73,11 @@ TEST(HeatSolve, Conservation2DCubicBdf2) { conservation<2>("bdf2", "flip", 3); }
 TEST(HeatSolve, Conservation2DLinear) { conservation<2>("backward_euler", "flip", 1); }
 TEST(HeatSolve, Conservation3DBackwardEuler) { conservation<3>("backward_euler", "flip", 2); }
 TEST(HeatSolve, Conservation3DBdf2) { conservation<3>("bdf2", "flip", 2); }
+// Affine: energy does not depend on the gradients (sum_i N_i (x_i - x_p) = 0); blend 0.7 makes
+// the affine P2G run every step. Linear heat under the quadratic grid, and quadratic heat.
+TEST(HeatSolve, Conservation2DAffineLinearHeat) { conservation<2>("backward_euler", "affine", 2, 1); }
+TEST(HeatSolve, Conservation2DAffineQuadratic) { conservation<2>("bdf2", "affine", 2); }
+TEST(HeatSolve, Conservation3DAffineLinearHeat) { conservation<3>("crank_nicolson", "affine", 2, 1); }
 
 // The MATSHELL and the assembled matrix are the same operator and give the same temperatures.
 TEST(HeatSolve, MatrixFreeMatchesAssembled) {
@@ -252,8 +260,12 @@ TEST(HeatSolve, OptionsFiles) {
 namespace caldera {
 // Moving particles: the grid is re-activated and the operator rebuilt every step; energy stays.
 TEST(HeatSolve, MovingBodyConservesEnergy) {
-  for (const char* integrator : {"backward_euler", "bdf2", "crank_nicolson"}) {
-    HeatRun<2> r(PETSC_COMM_WORLD, boxScene<2>(integrator, "flip"));
+  for (const char* integrator : {"backward_euler", "bdf2", "crank_nicolson", "affine"}) {
+    // ("affine": backward Euler with the affine transfer and linear heat under the quadratic grid.)
+    const bool affine = std::string(integrator) == "affine";
+    Scene s = boxScene<2>(affine ? "backward_euler" : integrator, affine ? "affine" : "flip");
+    if (affine) s.heat.kernel = KernelOrder::Linear;
+    HeatRun<2> r(PETSC_COMM_WORLD, s);
     fill(r);
     r.start();
     const double E0 = r.energy();
@@ -269,5 +281,47 @@ TEST(HeatSolve, MovingBodyConservesEnergy) {
     }
     EXPECT_LT(std::abs(r.energy() - E0) / E0, 30 * 1e-10) << integrator;
   }
+}
+}  // namespace caldera
+
+namespace caldera {
+// The limiter by itself: a 2D body whose temperatures leave [300, 500] K at a few places, on 1 or
+// more ranks. After it every particle is inside, sum m c theta is unchanged to round-off, and a
+// particle far from every clipped one is untouched (the energy went to the neighbourhood first).
+TEST(HeatSolve, LimiterKeepsRangeAndEnergy) {
+  HeatRun<2> r(PETSC_COMM_WORLD, boxScene<2>("backward_euler", "flip"));
+  addBox<2>(r.comm, r.body, r.s, Vec<2>::Constant(0.25), Vec<2>::Constant(0.75), 2, [](const Vec<2>& x) { return x[1] < 0.5 ? 0 : 1; },
+            [](const Vec<2>& x) {
+              const double t = 400 + 90 * std::sin(13 * x[0]) * std::cos(11 * x[1]);
+              return std::abs(x[0] - 0.3) < 0.02 && std::abs(x[1] - 0.3) < 0.02 ? 300 - 40.0   // a cold dent
+                     : std::abs(x[0] - 0.7) < 0.02 && std::abs(x[1] - 0.6) < 0.02 ? 500 + 30.0  // a hot spot
+                                                                                   : t;
+            });
+  r.start();
+  const std::size_t n = r.size();
+  std::vector<double> mc(n), fixedT(n, std::numeric_limits<double>::quiet_NaN());
+  for (std::size_t p = 0; p < n; ++p)
+    mc[p] = r.body.P.data(r.body.P.mass)[p] * r.s.materials[int(r.body.P.data(r.body.P.material)[p])].specific_heat;
+  auto energy = [&] {
+    double e = 0;
+    for (std::size_t p = 0; p < n; ++p) e += mc[p] * r.theta()[p];
+    MPI_Allreduce(MPI_IN_PLACE, &e, 1, MPI_DOUBLE, MPI_SUM, r.comm);
+    return e;
+  };
+  const double E0 = energy();
+  std::vector<double> before(r.theta(), r.theta() + n), work;
+  const LimiterReport rep = limitTemperatures<2, BSpline<2>>(r.comm, *r.w.grid, r.x(), r.w.grid->particleBlock().data(), n,
+                                                             mc.data(), fixedT.data(), 300.0, 500.0, r.theta(), work);
+  const auto range = r.range();
+  std::printf("limiter: %ld clipped, %.3g J moved (%.3g J beyond the neighbourhood), energy change %.2e relative\n",
+              rep.clipped, rep.energy, rep.global, std::abs(energy() - E0) / E0);
+  EXPECT_GT(rep.clipped, 0);
+  EXPECT_GE(range[0], 300.0);
+  EXPECT_LE(range[1], 500.0);
+  EXPECT_LT(std::abs(energy() - E0) / E0, 1e-14);
+  EXPECT_LT(rep.global, 1e-12 * rep.energy) << "the neighbourhood had room: nothing should go further";
+  for (std::size_t p = 0; p < n; ++p)  // beyond two stencil half-widths (3 dx) of both spots: untouched
+    if ((r.x()[p] - Vec<2>(0.3, 0.3)).norm() > 3.5 * r.s.dx && (r.x()[p] - Vec<2>(0.7, 0.6)).norm() > 3.5 * r.s.dx)
+      EXPECT_EQ(r.theta()[p], before[p]);
 }
 }  // namespace caldera
