@@ -3,8 +3,8 @@
 // that is not an M-matrix). After G2P every particle is clipped to [lo, hi], and the energy m c dT
 // it lost or gained is handed back to particles that still have room in the same direction:
 // first through the grid (each node passes on what its particles clipped, in proportion to
-// weight x room, up to the room around it), then what is left over globally, in proportion to
-// the room that remains. Each particle takes at most its room, so the result stays in [lo, hi]
+// weight x room, up to the room around it), then what is left over (net) globally, in
+// proportion to the room that remains. Each particle takes at most its room, so the result stays in [lo, hi]
 // (up to 1e-12 relative: round-off beyond a bound is not clipped) and sum m c theta is unchanged
 // up to round-off.
 #pragma once
@@ -98,18 +98,23 @@ LimiterReport limitTemperatures(MPI_Comm comm, const BlockGrid<D>& g, const Vec<
     if (up > 0 || down > 0) theta[p] += (fu * up - fd * down) / mc[p];
   }
 
-  // Global pass for the left-over, in proportion to the room that remains.
+  // Global pass for the left-over, net of both directions (a wildly oscillating field, e.g.
+  // Crank-Nicolson far beyond its stable step, may clip much both ways), in proportion to the
+  // room that remains. The net fits whenever the mean temperature is inside [lo, hi].
   double room[4] = {left[0], left[1], 0, 0};
   for (std::size_t p = 0; p < np; ++p) {
     room[2] += roomUp(p);
     room[3] += roomDown(p);
   }
   CALDERA_MPI(MPI_Allreduce(MPI_IN_PLACE, room, 4, MPI_DOUBLE, MPI_SUM, comm));
-  rep.global = room[0] + room[1];
-  if (room[0] > room[2] || room[1] > room[3])
+  const double net = room[0] - room[1];
+  rep.global = std::abs(net);
+  const double have = net > 0 ? room[2] : room[3];
+  if (std::abs(net) > have * (1 + 1e-12))
     throw NumericalError("heat: the temperature limiter has no room for the clipped energy (the bounds " +
                          std::to_string(lo) + " .. " + std::to_string(hi) + " K cannot hold the body's energy)");
-  const double fu = room[2] > 0 ? room[0] / room[2] : 0.0, fd = room[3] > 0 ? room[1] / room[3] : 0.0;
+  const double fu = net > 0 && have > 0 ? std::min(1.0, net / have) : 0.0;
+  const double fd = net < 0 && have > 0 ? std::min(1.0, -net / have) : 0.0;
   if (fu > 0 || fd > 0)
     for (std::size_t p = 0; p < np; ++p) {
       const double up = roomUp(p), down = roomDown(p);

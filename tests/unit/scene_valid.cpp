@@ -61,7 +61,8 @@ TEST(SceneValid, MinimalSceneGetsEveryDefault) {
   }
   EXPECT_EQ(s.boundary_cells, 2);
   EXPECT_EQ(s.heat.integrator, "backward_euler");
-  EXPECT_EQ(s.heat.transfer, "flip");
+  EXPECT_EQ(s.heat.transfer, "affine");
+  EXPECT_EQ(s.heat.kernel, KernelOrder::Linear);
   EXPECT_EQ(s.heat.operator_type, "assembled");
   EXPECT_EQ(s.output_directory, "output");
   EXPECT_TRUE(s.write_output);
