@@ -124,14 +124,8 @@ struct HeatConduction<D>::Impl {
     else if (h.transfer == "affine") flipWeight = h.flip_blend;  // 1 (default): affine FLIP; 0: APIC
     else throw InputError("heat.transfer: unknown '" + h.transfer + "'; allowed: pic, flip, blend, affine");
     // The affine transfer's particle gradient exists only when it is used (effects cost nothing).
-    // A new field starts as NaN, "not known yet": the first step estimates it (estimateGradients).
-    // A restarted run finds the field in the checkpoint and keeps it.
-    if (h.transfer == "affine") {
-      const bool fresh = !P.has("temperature_gradient");
-      gradT = P.add("temperature_gradient", D, FieldKind::Real, "K/m");
-      if (fresh)
-        for (std::size_t p = 0; p < P.size(); ++p) P.template as<Vec<D>>(gradT)[p].setConstant(std::numeric_limits<double>::quiet_NaN());
-    }
+    // Step 0 estimates it (estimateGradients); a restarted run finds it in the checkpoint.
+    if (h.transfer == "affine") gradT = P.add("temperature_gradient", D, FieldKind::Real, "K/m");
     if (h.operator_type == "matrix_free") matrixFree = true;
     else if (h.operator_type != "assembled")
       throw InputError("heat.operator: unknown '" + h.operator_type + "'; allowed: assembled, matrix_free");
@@ -520,15 +514,12 @@ struct HeatConduction<D>::Impl {
     CALDERA_PETSC(MatSetValuesCOO(A, cooVal.data(), INSERT_VALUES));
   }
 
-  // Gradients not known yet (NaN: seeded particles) are taken from a plain P2G of theta_p, so the
-  // first affine P2G of a smooth field is not the plain P2G's O(dx^2) smoothing. Collective.
+  // Seeded particles know no gradient: at step 0 it is taken from a plain P2G of theta_p, so the
+  // first affine P2G of a smooth field is not the plain P2G's O(dx^2) smoothing. (A run restarted
+  // at step 0 repeats this on the same state: the same result.)
   template <class K>
   void estimateGradients(const BlockGrid<D>& g) {
     Vec<D>* gp = P.template as<Vec<D>>(gradT);
-    int unknown = 0;
-    for (std::size_t p = 0; p < np && !unknown; ++p) unknown = std::isnan(gp[p][0]);
-    CALDERA_MPI(MPI_Allreduce(MPI_IN_PLACE, &unknown, 1, MPI_INT, MPI_MAX, comm));
-    if (!unknown) return;
     const Vec<D>* xp = P.template as<Vec<D>>(P.x);
     const double* tp = P.data(T);
     Stencil<D, K> st;
@@ -541,7 +532,6 @@ struct HeatConduction<D>::Impl {
     for (std::size_t i = 0; i < O; ++i) work[i] = M[i] > 0 ? work[i] / M[i] : 0.0;
     g.copyOwnersToGhosts(work.data(), 1);
     for (std::size_t p = 0; p < np; ++p) {
-      if (!std::isnan(gp[p][0])) continue;
       st.compute(g, xp[p], hblock[p]);
       Vec<D> grad = Vec<D>::Zero();
       if (mc[p] > 0 && std::isnan(fixedT[p]))
@@ -628,7 +618,7 @@ struct HeatConduction<D>::Impl {
     double* tp = P.data(T);
     const double* tprev = Tprev >= 0 ? P.data(Tprev) : nullptr;
     const int* block = hblock.data();
-    if (gradT >= 0) estimateGradients<K>(g);
+    if (gradT >= 0 && stepNo == 0) estimateGradients<K>(g);
     const Vec<D>* gp = gradT >= 0 ? P.template as<Vec<D>>(gradT) : nullptr;
     const std::array<double, 2> bounds = temperatureBounds(tp);
     Stencil<D, K> st;
