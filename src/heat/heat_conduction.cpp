@@ -11,11 +11,15 @@
 
 #include "core/error.hpp"
 #include "core/petsc_check.hpp"
+#include "heat/heat_stencil.hpp"
+#include "heat/heat_stiffness.hpp"
+#include "heat/temperature_limiter.hpp"
 #include "transfer/stencil.hpp"
 
 #include <petscksp.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <iomanip>
@@ -55,8 +59,10 @@ struct HeatConduction<D>::Impl {
   Scene scene;
   Particles<D>& P;
   FieldId T, Tprev = -1;
-  int order = 2;
-  double flipWeight = 1;  // 1 = FLIP, 0 = PIC
+  FieldId gradT = -1;      // grad theta_p, carried only with heat.transfer = affine
+  int order = 1;           // heat.kernel's B-spline order
+  int gridWidth = 3;       // the stencil width the grid was activated for (scene.kernel)
+  double flipWeight = 1;   // 1 = FLIP, 0 = PIC (affine: flip_blend)
   enum class Integrator { BackwardEuler, BDF2, CrankNicolson } integrator = Integrator::BackwardEuler;
   enum class OperatorMode { Auto, Assembled, MatrixFree } mode = OperatorMode::Auto;
   bool matrixFree = false;  // the operator of the current geometry
@@ -73,8 +79,10 @@ struct HeatConduction<D>::Impl {
   std::size_t L = 0, O = 0, np = 0;
   bool haveGeometry = false;
 
-  // Per particle (geometry): m_p c_p, kappa_p V_p, fixed region temperature (NaN if none).
+  // Per particle (geometry): m_p c_p, kappa_p V_p, fixed region temperature (NaN if none), the
+  // local block of the heat stencil's base node.
   std::vector<double> mc, kv, fixedT;
+  std::vector<int> hblock;
   // Per local node.
   std::vector<double> M, Hdiag, source, prescribed, gid;
   std::vector<int> state;
@@ -114,7 +122,10 @@ struct HeatConduction<D>::Impl {
   Impl(MPI_Comm c, const Scene& s, Particles<D>& p, FieldId t) : comm(c), scene(s), P(p), T(t) {
     CALDERA_MPI(MPI_Comm_rank(comm, &rank));
     CALDERA_MPI(MPI_Comm_size(comm, &ranks));
-    order = static_cast<int>(scene.kernel);
+    order = static_cast<int>(scene.heat.kernel);
+    gridWidth = static_cast<int>(scene.kernel) + 1;
+    if (order > static_cast<int>(scene.kernel))
+      throw InputError("heat.kernel must not be wider than kernel: the grid is activated for kernel's stencil");
     const auto& h = scene.heat;
     if (h.integrator == "backward_euler") integrator = Integrator::BackwardEuler;
     else if (h.integrator == "bdf2") integrator = Integrator::BDF2;
@@ -123,7 +134,11 @@ struct HeatConduction<D>::Impl {
     if (h.transfer == "pic") flipWeight = 0;
     else if (h.transfer == "flip") flipWeight = 1;
     else if (h.transfer == "blend") flipWeight = h.flip_blend;
-    else throw InputError("heat.transfer: unknown '" + h.transfer + "'; allowed: pic, flip, blend");
+    else if (h.transfer == "affine") flipWeight = h.flip_blend;  // 1 (default): affine FLIP; 0: APIC
+    else throw InputError("heat.transfer: unknown '" + h.transfer + "'; allowed: pic, flip, blend, affine");
+    // The affine transfer's particle gradient exists only when it is used (effects cost nothing).
+    // Step 0 estimates it (estimateGradients); a restarted run finds it in the checkpoint.
+    if (h.transfer == "affine") gradT = P.add("temperature_gradient", D, FieldKind::Real, "K/m");
     if (h.operator_type == "matrix_free") mode = OperatorMode::MatrixFree;
     else if (h.operator_type == "assembled") mode = OperatorMode::Assembled;
     else if (h.operator_type != "auto")
@@ -174,7 +189,8 @@ struct HeatConduction<D>::Impl {
     const double* V0 = P.data(P.volume0);
     const int Fid = P.find("F");
     const Mat<D>* F = Fid >= 0 ? P.template as<Mat<D>>(Fid) : nullptr;
-    const int* block = g.particleBlock().data();
+    hblock = stencilBlocks<D>(g, xp, np, gridWidth, K::width);
+    const int* block = hblock.data();
 
     // Per-particle coefficients. V_p = det(F) V0 when mechanics deforms the body.
     mc.resize(np);
@@ -227,7 +243,8 @@ struct HeatConduction<D>::Impl {
           n[1] += w * mc[p];
           n[2] += w * mc[p] * fixedT[p];
         }
-        n[3] += kv[p] * st.gradient[s].squaredNorm();
+        if constexpr (K::mls) n[3] += kv[p] * st.gradient[s].squaredNorm();
+        else n[3] += kv[p] * lumpedEntry<D>(st, s, s, g.lattice().dx);
         n[4] += w * input[p];
       }
     }
@@ -330,7 +347,8 @@ struct HeatConduction<D>::Impl {
     slotVal.assign(L * S2, 0.0);
     slotCol.assign(L * S2, -1);
     const Vec<D>* xp = P.template as<Vec<D>>(P.x);
-    const int* block = grid->particleBlock().data();
+    const int* block = hblock.data();
+    const double dx = grid->lattice().dx;
     for (std::size_t p = 0; p < np; ++p) {
       st.compute(*grid, xp[p], block[p]);
       for (int s = 0; s < S; ++s) {
@@ -342,7 +360,8 @@ struct HeatConduction<D>::Impl {
         for (int t = 0; t < S; ++t) {
           const int j = st.node[t];
           if (state[j] != kFree) continue;  // prescribed columns are lifted to the right-hand side
-          row[slot[s][t]] += gs.dot(st.gradient[t]);
+          if constexpr (K::mls) row[slot[s][t]] += gs.dot(st.gradient[t]);
+          else row[slot[s][t]] += kv[p] * lumpedEntry<D>(st, s, t, dx);
           col[slot[s][t]] = j;
         }
       }
@@ -475,10 +494,16 @@ struct HeatConduction<D>::Impl {
   void applyH(const double* in, double* out) {
     std::fill(out, out + L, 0.0);
     const Vec<D>* xp = P.template as<Vec<D>>(P.x);
-    const int* block = grid->particleBlock().data();
+    const int* block = hblock.data();
     Stencil<D, K> st;
     for (std::size_t p = 0; p < np; ++p) {
       st.compute(*grid, xp[p], block[p]);
+      if constexpr (!K::mls) {
+        applyLumped<D>(
+            st, kv[p], grid->lattice().dx, [&](int s) { return in[st.node[s]]; },
+            [&](int s, double v) { out[st.node[s]] += v; }, [&](int s) { return state[st.node[s]] == kInactive; });
+        continue;
+      }
       Vec<D> gp = Vec<D>::Zero();
       for (int s = 0; s < st.size; ++s)
         if (state[st.node[s]] != kInactive) gp += in[st.node[s]] * st.gradient[s];
@@ -504,6 +529,83 @@ struct HeatConduction<D>::Impl {
     for (std::size_t k = 0; k < nH; ++k) cooVal[k] = cH * hval[k];
     for (PetscInt k = 0; k < nLocal; ++k) cooVal[nH + k] = cM * M[freeOwned[k]] / dt;
     CALDERA_PETSC(MatSetValuesCOO(A, cooVal.data(), INSERT_VALUES));
+  }
+
+  // Seeded particles know no gradient: at step 0 it is taken from a plain P2G of theta_p, so the
+  // first affine P2G of a smooth field is not the plain P2G's O(dx^2) smoothing. (A run restarted
+  // at step 0 repeats this on the same state: the same result.)
+  template <class K>
+  void estimateGradients(const BlockGrid<D>& g) {
+    Vec<D>* gp = P.template as<Vec<D>>(gradT);
+    const Vec<D>* xp = P.template as<Vec<D>>(P.x);
+    const double* tp = P.data(T);
+    Stencil<D, K> st;
+    work.assign(L, 0.0);
+    for (std::size_t p = 0; p < np; ++p) {
+      st.compute(g, xp[p], hblock[p]);
+      for (int s = 0; s < st.size; ++s) work[st.node[s]] += st.weight[s] * mc[p] * tp[p];
+    }
+    g.sumGhostsToOwners(work.data(), 1);
+    for (std::size_t i = 0; i < O; ++i) work[i] = M[i] > 0 ? work[i] / M[i] : 0.0;
+    g.copyOwnersToGhosts(work.data(), 1);
+    for (std::size_t p = 0; p < np; ++p) {
+      st.compute(g, xp[p], hblock[p]);
+      Vec<D> grad = Vec<D>::Zero();
+      if (mc[p] > 0 && std::isnan(fixedT[p]))
+        for (int s = 0; s < st.size; ++s)
+          if (state[st.node[s]] != kInactive) grad += (work[st.node[s]] - tp[p]) * st.gradient[s];
+      gp[p] = grad;
+    }
+  }
+
+  // FLIP keeps on the particles whatever theta_p - interp(theta_i) the P2G leaves, for ever. One sweep
+  // theta_i += P2G(theta_p - interp(theta_i)) (one Jacobi step, with the lumped mass, towards the
+  // least-squares fit of theta_p by interpolated nodal values) removes most of that residual's
+  // smooth part. Energy: FLIP moves only increments, so the particles' sum m c theta does not
+  // depend on theta_i^n. Collective.
+  template <class K>
+  void projectOnGrid(const BlockGrid<D>& g, const double* tp) {
+    const Vec<D>* xp = P.template as<Vec<D>>(P.x);
+    Stencil<D, K, false> st;
+    work2.assign(L, 0.0);
+    std::copy(theta.begin(), theta.begin() + O, work2.begin());
+    g.copyOwnersToGhosts(work2.data(), 1);
+    work.assign(L, 0.0);
+    for (std::size_t p = 0; p < np; ++p) {
+      if (!(mc[p] > 0)) continue;
+      st.compute(g, xp[p], hblock[p]);
+      double interp = 0;
+      for (int s = 0; s < st.size; ++s) interp += st.weight[s] * work2[st.node[s]];
+      const double r = mc[p] * (tp[p] - interp);
+      for (int s = 0; s < st.size; ++s) work[st.node[s]] += st.weight[s] * r;
+    }
+    g.sumGhostsToOwners(work.data(), 1);
+    for (std::size_t i = 0; i < O; ++i)
+      if (M[i] > 0) theta[i] += work[i] / M[i];
+  }
+
+  // The range no step may leave: the particle temperatures at its start and every prescribed value.
+  // A heating source or flux opens the upper bound, a cooling one the lower.
+  std::array<double, 2> temperatureBounds(const double* tp) const {
+    double b[2] = {std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()};  // lo, -hi
+    auto take = [&](double t) {
+      b[0] = std::min(b[0], t);
+      b[1] = std::min(b[1], -t);
+    };
+    for (std::size_t p = 0; p < np; ++p)
+      if (mc[p] > 0) take(tp[p]);
+    for (const auto& w : scene.walls)
+      if (w.temperature) take(*w.temperature);
+    for (const auto& r : scene.heat.fixed) take(r.temperature);
+    CALDERA_MPI(MPI_Allreduce(MPI_IN_PLACE, b, 2, MPI_DOUBLE, MPI_MIN, comm));
+    double lo = b[0], hi = -b[1];
+    for (const auto& w : scene.walls)
+      if (w.heat_flux && *w.heat_flux > 0) hi = std::numeric_limits<double>::infinity();
+      else if (w.heat_flux && *w.heat_flux < 0) lo = -std::numeric_limits<double>::infinity();
+    for (const auto& src : scene.heat.sources)
+      if (src.power_density > 0) hi = std::numeric_limits<double>::infinity();
+      else if (src.power_density < 0) lo = -std::numeric_limits<double>::infinity();
+    return {lo, hi};
   }
 
   // ---------------------------------------------------------------------------------------------
@@ -537,14 +639,20 @@ struct HeatConduction<D>::Impl {
     const Vec<D>* xp = P.template as<Vec<D>>(P.x);
     double* tp = P.data(T);
     const double* tprev = Tprev >= 0 ? P.data(Tprev) : nullptr;
-    const int* block = g.particleBlock().data();
+    const int* block = hblock.data();
+    if (gradT >= 0 && stepNo == 0) estimateGradients<K>(g);
+    const Vec<D>* gp = gradT >= 0 ? P.template as<Vec<D>>(gradT) : nullptr;
+    const std::array<double, 2> bounds = temperatureBounds(tp);
     Stencil<D, K> st;
     work.assign(L * C, 0.0);
     for (std::size_t p = 0; p < np; ++p) {
       st.compute(g, xp[p], block[p]);
       for (int s = 0; s < st.size; ++s) {
         double* n = work.data() + static_cast<std::size_t>(st.node[s]) * C;
-        n[0] += st.weight[s] * mc[p] * (persistent ? tp[p] - particleLast[p] : tp[p]);
+        // Affine: theta_p + grad theta_p . (x_i - x_p). sum_i N_i (x_i - x_p) = 0, so the energy
+        // sum_i M_i theta_i is sum_p m c theta_p whatever the gradients are.
+        const double t = persistent ? tp[p] - particleLast[p] : gp ? tp[p] + gp[p].dot(st.offset[s]) : tp[p];
+        n[0] += st.weight[s] * mc[p] * t;
         if (historyFromParticles) n[1] += st.weight[s] * mc[p] * tprev[p];
       }
     }
@@ -557,6 +665,7 @@ struct HeatConduction<D>::Impl {
         if (historyFromParticles) thetaPrev[i] = work[i * C + 1] / M[i];
         else if (bdf2) thetaPrev[i] = theta[i] - increment[i];
       }
+    if (gp && !persistent && flipWeight > 0) projectOnGrid<K>(g, tp);
 
     // Right-hand side on free owned nodes.
     //   BE:   M/dt theta^n                         + h - H_FD theta_D
@@ -629,7 +738,11 @@ struct HeatConduction<D>::Impl {
     g.copyOwnersToGhosts(work.data(), 2);
 
     // G2P: blend of FLIP (theta_p += sum N (theta^{n+1} - theta^n)) and PIC (sum N theta^{n+1}).
+    // Affine also sets the gradient sum grad Phi_i (theta_i - theta_p) with the operator's grad Phi
+    // (MLS, or the hat gradient for linear); subtracting theta_p makes nodes outside the body
+    // (inactive) count as theta_p instead of 0.
     double* tprevW = Tprev >= 0 ? P.data(Tprev) : nullptr;
+    Vec<D>* gw = gradT >= 0 ? P.template as<Vec<D>>(gradT) : nullptr;
     for (std::size_t p = 0; p < np; ++p) {
       st.compute(g, xp[p], block[p]);
       double pic = 0, inc = 0, wsum = 0;
@@ -644,11 +757,24 @@ struct HeatConduction<D>::Impl {
       if (tprevW) tprevW[p] = tp[p];
       if (!std::isnan(fixedT[p])) {
         tp[p] = fixedT[p];
+        if (gw) gw[p].setZero();
         continue;
       }
-      if (!(wsum > 0)) continue;  // no thermal mass around (c = 0): keep the temperature
+      if (!(wsum > 0)) {  // no thermal mass around (c = 0): keep the temperature
+        if (gw) gw[p].setZero();
+        continue;
+      }
       tp[p] = flipWeight * (tp[p] + inc) + (1 - flipWeight) * pic / wsum;
+      if (gw) {
+        Vec<D> grad = Vec<D>::Zero();
+        for (int s = 0; s < st.size; ++s)
+          if (state[st.node[s]] != kInactive) grad += (work[2 * st.node[s] + 1] - tp[p]) * st.gradient[s];
+        gw[p] = grad;
+      }
     }
+    const LimiterReport lim =
+        limitTemperatures<D, K>(comm, g, xp, block, np, mc.data(), fixedT.data(), bounds[0], bounds[1], tp, work);
+    rep.clipped = lim.clipped;
     if (rebuild && mode == OperatorMode::Auto && choice < 0) measureOperator(now() - t0);
     rep.matrix_free = matrixFree;
     particleLast.assign(tp, tp + np);

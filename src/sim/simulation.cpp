@@ -57,7 +57,10 @@ SceneFields<D> addSceneFields(const Scene& scene, const std::vector<Material>& m
     f.latentHeat = P.add("latent_heat", 1, FieldKind::Real, "J");
     f.liquidFraction = P.add("liquid_fraction", 1, FieldKind::Real, "1");
   }
-  // The heat solver's own history field (BDF2); HeatConduction finds it here.
+  // The heat solver's own fields (the affine transfer's gradient, BDF2's history); HeatConduction
+  // finds them here, so a restore and the memory estimate see them.
+  if (scene.has(Effect::Heat) && scene.heat.transfer == "affine")
+    P.add("temperature_gradient", D, FieldKind::Real, "K/m");
   if (scene.has(Effect::Heat) && scene.heat.integrator == "bdf2")
     P.add("temperature_previous", 1, FieldKind::Real, "K");
   return f;
