@@ -9,6 +9,8 @@ case "$variant" in
   debug-sanitize) dir=$root/build-asan; flags=(-DCMAKE_BUILD_TYPE=Debug "-DCMAKE_CXX_FLAGS_DEBUG=-g -O1" -DCALDERA_SANITIZE=ON) ;;
   *) echo "scripts/build.sh: unknown variant '$variant' (allowed: release, debug-sanitize)" >&2; exit 2 ;;
 esac
-export CCACHE_BASEDIR=${CCACHE_BASEDIR:-$root}   command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache)
+export CCACHE_BASEDIR=${CCACHE_BASEDIR:-$root}  # worktrees of one repository share cache hits
+launcher=()
+command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache)
 cmake -S "$root" -B "$dir" -G Ninja "${flags[@]}" "${launcher[@]}" > "$dir.configure.log" 2>&1 || { cat "$dir.configure.log"; exit 1; }
 ninja -C "$dir" ${CALDERA_TARGETS:-}
