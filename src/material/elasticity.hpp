@@ -24,7 +24,7 @@ inline Mat<D> kirchhoff(const Elasticity& e, const Mat<D>& F) {
 template <int D>
 inline Mat<D> firstPiola(const Elasticity& e, const Mat<D>& F) {
   const Svd<D> s = svd(F);
-  const Vec<D> sig = e.model == Model::FixedCorotated ? s.sigma : Vec<D>(s.sigma.cwiseMax(kSigmaFloor));
+  const Vec<D> sig = e.model == Model::FixedCorotated ? s.sigma : henckyStretch<D>(s.sigma);
   const Vec<D> tau = principalKirchhoff<D>(e, s.sigma);
   return s.U * tau.cwiseQuotient(sig).asDiagonal() * s.V.transpose();
 }

@@ -23,13 +23,21 @@ struct PrincipalTangent {
   }
 };
 
-// Singular values below this are treated as this (an inverted or collapsed element has no Hencky
-// strain; log(1e-12) = -27.6 is an enormous but finite compression that pushes it back open).
+// An inverted or collapsed F (a singular value <= 0) has no Hencky strain; its singular value is
+// taken as this (log(1e-12) = -27.6 is an enormous but finite compression that pushes it back open).
 inline constexpr double kSigmaFloor = 1e-12;
+
+// The stretches whose logs are the Hencky strains: f̂ itself when positive, however small (the log
+// of the smallest double is -745, finite; flooring a positive f̂ would change the volume the
+// return mapping keeps), kSigmaFloor when f̂ <= 0. A NaN stays NaN for the caller's checks.
+template <int D>
+inline Vec<D> henckyStretch(const Vec<D>& sigma) {
+  return sigma.unaryExpr([](double s) { return s <= 0 ? kSigmaFloor : s; });
+}
 
 template <int D>
 inline Vec<D> henckyStrain(const Vec<D>& sigma) {
-  return sigma.cwiseMax(kSigmaFloor).array().log().matrix();
+  return henckyStretch<D>(sigma).array().log().matrix();
 }
 
 template <int D>

@@ -139,7 +139,7 @@ struct PlasticUpdate {
 
 // The per-particle plasticity step: F = U exp(h_trial) V^T -> U exp(h) V^T, plus τ of the result
 // so the next P2G needs no second SVD. On the elastic branch F is left untouched (bitwise), unless
-// a singular value was below kSigmaFloor (inverted or collapsed F), which is then rebuilt.
+// a singular value was <= 0 (inverted or collapsed F, see henckyStretch), which is then rebuilt.
 template <int D>
 inline PlasticUpdate<D> projectDeformation(const Elasticity& e, const DruckerPrager& dp, Mat<D>& F) {
   const Svd<D> s = svd(F);
@@ -152,14 +152,15 @@ inline PlasticUpdate<D> projectDeformation(const Elasticity& e, const DruckerPra
   if (pr.kind == ReturnCase::Elastic) {
     out.psi_projected = out.psi_trial;
     out.plastic_strain_increment = 0;
-    if (!(s.sigma.minCoeff() >= kSigmaFloor)) F = s.U * h_trial.array().exp().matrix().asDiagonal() * s.V.transpose();
+    out.fhat = henckyStretch<D>(s.sigma);
+    if (!(s.sigma.minCoeff() > 0)) F = s.U * out.fhat.asDiagonal() * s.V.transpose();
   } else {
     out.psi_projected = henckyEnergy<D>(e, pr.h);
     out.plastic_strain_increment = (h_trial - pr.h).norm();
-    F = s.U * pr.h.array().exp().matrix().asDiagonal() * s.V.transpose();
+    out.fhat = pr.h.array().exp().matrix();
+    F = s.U * out.fhat.asDiagonal() * s.V.transpose();
   }
   out.tau = s.U * pr.tau.asDiagonal() * s.U.transpose();
-  out.fhat = pr.kind == ReturnCase::Elastic ? s.sigma : Vec<D>(pr.h.array().exp().matrix());
   return out;
 }
 

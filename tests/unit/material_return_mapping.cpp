@@ -338,3 +338,21 @@ TEST(MaterialHardCases, InvertedF) {
     EXPECT_GT(G.determinant(), 0.0);
   }
 }
+
+TEST(MaterialHardCases, TinyPositiveStretchKeepsItsVolume) {
+  // Issue 10: f̂_2 = 4.4e-15 was floored to 1e-12 before the log, which moved tr h from -9.12 to
+  // -3.70 and projected a state of a different volume (f̂ ≈ 0.29 instead of ≈ 0.05). A positive
+  // singular value is a real stretch however small; only f̂ <= 0 (inverted, collapsed) has no log.
+  const Elasticity e{Model::Quartic, 299.28092710722024, 74.82023177680506};
+  const DruckerPrager dp = DruckerPrager::fromAlpha(0.0095554754705398);
+  const Vec<3> fhat(3.0626684585e-10, 8.0886263852e+19, 4.4170642265e-15);
+  const Vec<3> ht = henckyStrain<3>(fhat);
+  EXPECT_EQ(ht, Vec<3>(fhat.array().log().matrix()));
+  const Projection<3> pr = checkedProjection<3>(e, dp, ht);
+  ASSERT_EQ(pr.kind, ReturnCase::Projected);
+  EXPECT_NEAR(pr.h.sum() / 3, std::log(fhat.prod()) / 3, 1e-13);  // about -3.04
+  const Vec<3> f = pr.h.array().exp().matrix();
+  EXPECT_NEAR(f(0), 0.04594, 1e-5);
+  EXPECT_NEAR(f(1), 0.05310, 1e-5);
+  EXPECT_NEAR(f(2), 0.04486, 1e-5);
+}
