@@ -25,7 +25,7 @@ template <int D>
 struct Projection {
   Vec<D> h;            // projected principal Hencky strain
   ReturnCase kind;
-  int iterations;      // yield-function evaluations of the root solve (0 unless projected)
+  int iterations;      // yield-function evaluations of the root solve (0 unless it ran)
   Vec<D> tau;          // principal Kirchhoff stress at h (saves the caller a re-evaluation)
 };
 
@@ -65,10 +65,14 @@ struct YieldRay {
 
 }  // namespace detail
 
-// The general projection: a bracketed Newton on t in [0, t_max] (y(0) < 0 < y(t_max)), started
-// from the Newton step at t = 0, falling back to bisection (geometric when the bracket spans
+// How step 3 finds s: StVK–Hencky's y is linear along the ray, so it has Klár et al.'s closed form;
+// Bracketed forces the general solver (the tests check that it reproduces the closed form).
+enum class RaySolve { ClosedFormWhenLinear, Bracketed };
+
+// The projection. The general step 3 is a bracketed Newton on t in [0, t_max] (y(0) < 0 < y(t_max)),
+// started from the Newton step at t = 0, falling back to bisection (geometric when the bracket spans
 // decades) whenever Newton leaves the bracket or stops halving |y|. It cannot fail to converge.
-template <int D>
+template <int D, RaySolve solve = RaySolve::ClosedFormWhenLinear>
 inline Projection<D> projectPrincipal(const Elasticity& e, const DruckerPrager& dp, const Vec<D>& h_trial) {
   assert(isHencky(e.model));
   const Vec<D> tau_trial = henckyKirchhoff<D>(e, h_trial);
@@ -87,6 +91,13 @@ inline Projection<D> projectPrincipal(const Elasticity& e, const DruckerPrager& 
   if (!(dnorm > 1e-15 * a)) {
     const Vec<D> h = Vec<D>::Constant(p);
     return {h, ReturnCase::Projected, 0, henckyKirchhoff<D>(e, h)};
+  }
+  if (solve == RaySolve::ClosedFormWhenLinear && e.model == Model::StvkHencky) {
+    // Klár et al. (2016): δγ = |d| + α (dλ + 2μ)/(2μ) tr h_trial, h = h_trial - δγ d/|d|. On the
+    // ray h = p 1 + t |p| n: y = 2μ |p| t - α (2μ + dλ) d |p| = 0, so t = α d (2μ + dλ)/(2μ),
+    // which is below t_max because the trial is outside (min keeps that under round-off).
+    const double t = std::min(dp.alpha * D * (2 * e.mu + D * e.lambda) / (2 * e.mu), dnorm / a);
+    return onRay(t, 0);
   }
   const detail::YieldRay<D> y{e, dp.alpha, d / dnorm};
   double lo = 0, hi = dnorm / a, dy, scale;
@@ -111,20 +122,6 @@ inline Projection<D> projectPrincipal(const Elasticity& e, const DruckerPrager& 
     }
   }
   return onRay(lo, it - 1);
-}
-
-// Klár et al. (2016) closed form for stvk_hencky: δγ = |d| + α (dλ + 2μ)/(2μ) tr h_trial,
-// h = h_trial - δγ d/|d|. Kept as the reference the general solver must reproduce.
-template <int D>
-inline Projection<D> projectKlar(const Elasticity& e, const DruckerPrager& dp, const Vec<D>& h_trial) {
-  const double tr = h_trial.sum(), p = tr / D;
-  const Vec<D> d = (h_trial.array() - p).matrix();
-  const double dnorm = d.norm();
-  const double dgamma = dnorm + dp.alpha * (D * e.lambda + 2 * e.mu) / (2 * e.mu) * tr;
-  if (dgamma <= 0) return {h_trial, ReturnCase::Elastic, 0, henckyKirchhoff<D>(e, h_trial)};
-  if (p >= 0) return {Vec<D>::Zero(), ReturnCase::Tip, 0, Vec<D>::Zero()};
-  const Vec<D> h = h_trial - dgamma / dnorm * d;
-  return {h, ReturnCase::Projected, 0, henckyKirchhoff<D>(e, h)};
 }
 
 template <int D>

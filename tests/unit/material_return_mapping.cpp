@@ -106,6 +106,7 @@ Vec<D> stretches(std::initializer_list<double> v) {
 
 const DruckerPrager kSand = DruckerPrager::fromFrictionAngle(30);
 
+// projectPrincipal uses Klár's closed form for stvk_hencky; the bracketed solver must reproduce it.
 template <int D>
 void generalSolverEqualsKlar() {
   std::mt19937_64 rng(31 + D);
@@ -115,12 +116,18 @@ void generalSolverEqualsKlar() {
     const Elasticity e{Model::StvkHencky, 1e4, 1e4 * std::pow(10.0, ratio(rng))};
     const DruckerPrager dp = DruckerPrager::fromFrictionAngle(angle(rng));
     const Vec<D> ht = randomVec<D>(rng, 1.0);
-    const Projection<D> general = checkedProjection<D>(e, dp, ht);
-    const Projection<D> klar = projectKlar<D>(e, dp, ht);
+    const Projection<D> klar = checkedProjection<D>(e, dp, ht);
+    const Projection<D> general = projectPrincipal<D, RaySolve::Bracketed>(e, dp, ht);
     EXPECT_EQ(general.kind, klar.kind);
+    EXPECT_EQ(klar.iterations, 0);  // no root solve
     EXPECT_LE((general.h - klar.h).norm(), 1e-12 * (1 + ht.norm())) << ht.transpose();
     if (general.kind == ReturnCase::Projected) {
       ++projected;
+      // Klár's δγ = |d| + α (dλ + 2μ)/(2μ) tr h_trial, written out independently
+      const double p = ht.sum() / D;
+      const Vec<D> d = (ht.array() - p).matrix();
+      const double dgamma = d.norm() + dp.alpha * (D * e.lambda + 2 * e.mu) / (2 * e.mu) * ht.sum();
+      EXPECT_LE((klar.h - (ht - dgamma / d.norm() * d)).norm(), 1e-13 * (1 + ht.norm()));
       // y is linear along the ray: one Newton step, plus a few for the stopping test (one more is
       // seen without FMA, in the Debug build).
       EXPECT_LE(general.iterations, 6);

@@ -98,6 +98,11 @@ void checkPrincipal(const Draw& d, const Vec<D>& ht, Tally& tally) {
       break;
     }
   }
+  // stvk_hencky takes Klár's closed form; the bracketed solver must find the same state.
+  if (d.e.model == Model::StvkHencky) {
+    const Projection<D> general = projectPrincipal<D, RaySolve::Bracketed>(d.e, d.dp, ht);
+    ok &= general.kind == pr.kind && (general.h - pr.h).norm() <= 1e-12 * (1 + ht.norm());
+  }
   // Projecting the result again changes nothing, bitwise.
   const Projection<D> again = projectPrincipal<D>(d.e, d.dp, pr.h);
   ok &= again.kind == ReturnCase::Elastic && again.h == pr.h;
