@@ -1,7 +1,7 @@
 // The invariants of spec §2.3 over random trial states far outside any simulation's range:
 // stretches log-uniform over 1e-30..1e30, every Hencky model, 2D and 3D, random μ, λ, α and random
-// rotations. 10^6 states per build with NDEBUG (Release); 10^5 otherwise, so the Debug/ASan run
-// (-O1, several times slower) stays well inside the unit label's 120 s.
+// rotations. 10^6 states in every build: 1.8 s in Release; the Debug/ASan build (-O1) measured
+// 1.5 s for 10^5, so ~15 s for 10^6, well inside the unit label's 120 s.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -16,11 +16,7 @@ using caldera::testing_support::randomRotation;
 
 namespace {
 
-#ifdef NDEBUG
 constexpr long kStates = 1000000;
-#else
-constexpr long kStates = 100000;
-#endif
 
 // Iterations of a projection (yield evaluations): Newton from t = 0, a bisection (arithmetic, or
 // geometric over decades) whenever Newton leaves the bracket or does not halve |y|. Seen over the
