@@ -106,6 +106,7 @@ Vec<D> stretches(std::initializer_list<double> v) {
 
 const DruckerPrager kSand = DruckerPrager::fromFrictionAngle(30);
 
+// projectPrincipal uses Klár's closed form for stvk_hencky; the bracketed solver must reproduce it.
 template <int D>
 void generalSolverEqualsKlar() {
   std::mt19937_64 rng(31 + D);
@@ -115,12 +116,18 @@ void generalSolverEqualsKlar() {
     const Elasticity e{Model::StvkHencky, 1e4, 1e4 * std::pow(10.0, ratio(rng))};
     const DruckerPrager dp = DruckerPrager::fromFrictionAngle(angle(rng));
     const Vec<D> ht = randomVec<D>(rng, 1.0);
-    const Projection<D> general = checkedProjection<D>(e, dp, ht);
-    const Projection<D> klar = projectKlar<D>(e, dp, ht);
+    const Projection<D> klar = checkedProjection<D>(e, dp, ht);
+    const Projection<D> general = projectPrincipal<D, RaySolve::Bracketed>(e, dp, ht);
     EXPECT_EQ(general.kind, klar.kind);
+    EXPECT_EQ(klar.iterations, 0);  // no root solve
     EXPECT_LE((general.h - klar.h).norm(), 1e-12 * (1 + ht.norm())) << ht.transpose();
     if (general.kind == ReturnCase::Projected) {
       ++projected;
+      // Klár's δγ = |d| + α (dλ + 2μ)/(2μ) tr h_trial, written out independently
+      const double p = ht.sum() / D;
+      const Vec<D> d = (ht.array() - p).matrix();
+      const double dgamma = d.norm() + dp.alpha * (D * e.lambda + 2 * e.mu) / (2 * e.mu) * ht.sum();
+      EXPECT_LE((klar.h - (ht - dgamma / d.norm() * d)).norm(), 1e-13 * (1 + ht.norm()));
       // y is linear along the ray: one Newton step, plus a few for the stopping test (one more is
       // seen without FMA, in the Debug build).
       EXPECT_LE(general.iterations, 6);
@@ -337,4 +344,22 @@ TEST(MaterialHardCases, InvertedF) {
     EXPECT_TRUE(G.allFinite());
     EXPECT_GT(G.determinant(), 0.0);
   }
+}
+
+TEST(MaterialHardCases, TinyPositiveStretchKeepsItsVolume) {
+  // Issue 10: f̂_2 = 4.4e-15 was floored to 1e-12 before the log, which moved tr h from -9.12 to
+  // -3.70 and projected a state of a different volume (f̂ ≈ 0.29 instead of ≈ 0.05). A positive
+  // singular value is a real stretch however small; only f̂ <= 0 (inverted, collapsed) has no log.
+  const Elasticity e{Model::Quartic, 299.28092710722024, 74.82023177680506};
+  const DruckerPrager dp = DruckerPrager::fromAlpha(0.0095554754705398);
+  const Vec<3> fhat(3.0626684585e-10, 8.0886263852e+19, 4.4170642265e-15);
+  const Vec<3> ht = henckyStrain<3>(fhat);
+  EXPECT_EQ(ht, Vec<3>(fhat.array().log().matrix()));
+  const Projection<3> pr = checkedProjection<3>(e, dp, ht);
+  ASSERT_EQ(pr.kind, ReturnCase::Projected);
+  EXPECT_NEAR(pr.h.sum() / 3, std::log(fhat.prod()) / 3, 1e-13);  // about -3.04
+  const Vec<3> f = pr.h.array().exp().matrix();
+  EXPECT_NEAR(f(0), 0.04594, 1e-5);
+  EXPECT_NEAR(f(1), 0.05310, 1e-5);
+  EXPECT_NEAR(f(2), 0.04486, 1e-5);
 }
