@@ -615,7 +615,8 @@ bool Simulation<D>::run(std::ostream& out) {
   if (scene_.write_output) writer_ = std::make_unique<FrameWriter<D>>(comm_, scene_.output_directory);
   if (step_ == 0) writeFrame(0);
   const int firstFrame = frame_ + 1;
-  const long firstStepOfRun = step_;
+  bool solveOptionsChecked = false;  // options read only during a solve are checked after the first one
+  const long solvesBefore = heatSolves_;
   for (int frame = firstFrame; frame <= scene_.frames; ++frame) {
     const double target = frame * frameTime;
     const long firstStep = step_;
@@ -628,7 +629,10 @@ bool Simulation<D>::run(std::ostream& out) {
         throw NumericalError("step " + std::to_string(step_) + ", t = " + std::to_string(time_) + ": dt = " +
                              std::to_string(dt) + " fell below time.dt_min");
       step(dt, dt == rest);  // heat catches up at the end of a frame
-      if (step_ == firstStepOfRun + 1) refuseUnusedOptions(true);  // the solve-time options too
+      if (!solveOptionsChecked && (!heat_ || heatSolves_ > solvesBefore)) {
+        refuseUnusedOptions(true);
+        solveOptionsChecked = true;
+      }
       lastDt_ = dt;
       int stop = stopRequested() ? 1 : 0, anyStop = 0;
       CALDERA_MPI(MPI_Allreduce(&stop, &anyStop, 1, MPI_INT, MPI_MAX, comm_));

@@ -28,7 +28,14 @@ std::string scene(const std::string& effects, bool sand, const std::string& tran
      << "bodies:\n  - {shape: box, lower: [0.1, 0.04], upper: [0.3, 0.2], material: m, velocity: [0, -1], "
         "temperature: 320}\n";
   if (effects.find("heat") != std::string::npos) os << "boundaries: {y_lower: {temperature: 300}}\n";
-  if (!transfer.empty()) os << "heat: {transfer: " << transfer << "}\n";
+  if (effects.find("heat") != std::string::npos) {
+    // With mechanics, one heat solve per step (not heat's default of one every 10), so that the
+    // stage counts below are per step.
+    const bool mechanics = effects.find("mechanics") != std::string::npos;
+    os << "heat: {" << (mechanics ? "every: 1" : "");
+    if (!transfer.empty()) os << (mechanics ? ", " : "") << "transfer: " << transfer;
+    os << "}\n";
+  }
   os << "output: {write: false}\n";
   return os.str();
 }

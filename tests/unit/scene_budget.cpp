@@ -15,7 +15,7 @@ namespace {
 std::string scene(int D, bool coupled) {
   const std::string v = D == 2 ? "" : ", 0.3";
   std::string s = "dimension: " + std::to_string(D) + "\n" +
-                  "domain: {lower: [0, 0" + (D == 3 ? ", 0" : "") + "], upper: [1, 1" + (D == 3 ? ", 1" : "") +
+                  "domain: {lower: [-0.2, -0.2" + (D == 3 ? ", -0.2" : "") + "], upper: [1.2, 1.2" + (D == 3 ? ", 1.2" : "") +
                   "], dx: 0.1}\ntime: {end: 1}\n";
   s += coupled ? "effects: [mechanics, plasticity, heat, phase_change]\nheat: {integrator: bdf2}\n"
                : "effects: [mechanics]\n";
