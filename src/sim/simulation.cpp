@@ -113,12 +113,15 @@ Simulation<D>::Simulation(MPI_Comm comm, const Scene& scene) : Simulation(comm, 
     Mat<D>* F = P_.template as<Mat<D>>(mechanics_->F);
     for (std::size_t p = 0; p < P_.size(); ++p) F[p].setIdentity();
   }
-  // A body reaching into a wall layer would be pushed out onto the wall plane at the first step.
-  const WallPlanes<D> planes(scene_);
-  long inLayers = 0;
-  for (std::size_t p = 0; p < P_.size(); ++p) inLayers += !planes.inside(P_.template as<Vec<D>>(P_.x)[p]);
-  CALDERA_MPI(MPI_Allreduce(MPI_IN_PLACE, &inLayers, 1, MPI_LONG, MPI_SUM, comm_));
-  if (inLayers > 0) throw InputError(bodyBehindWallPlanes(inLayers));
+  // A moving body reaching into a wall layer would be pushed out onto the wall plane at the first
+  // step. (Particles that do not move may sit in the layer: a heat-only body on a heated floor.)
+  if (mechanics_) {
+    const WallPlanes<D> planes(scene_);
+    long inLayers = 0;
+    for (std::size_t p = 0; p < P_.size(); ++p) inLayers += !planes.inside(P_.template as<Vec<D>>(P_.x)[p]);
+    CALDERA_MPI(MPI_Allreduce(MPI_IN_PLACE, &inLayers, 1, MPI_LONG, MPI_SUM, comm_));
+    if (inLayers > 0) throw InputError(bodyBehindWallPlanes(inLayers));
+  }
 
   setUp();
   if (mechanics_) updateStress();
@@ -183,7 +186,7 @@ std::vector<int> Simulation<D>::distribute() {
   std::vector<int> destination(P_.size());
   for (std::size_t p = 0; p < P_.size(); ++p) {
     if ((x[p].array() < lo.array()).any() || (x[p].array() >= hi.array()).any()) ++escaped_;
-    planes.hold(x[p]);
+    if (mechanics_) planes.hold(x[p]);
     destination[p] = ownerOf(x[p]);
   }
   const MigrationReport m = migrate(comm_, P_, destination);
