@@ -28,12 +28,13 @@ using namespace caldera;
 
 namespace {
 
-const char* kUsage =
-    "usage:\n"
-    "  caldera-point path --model stvk_hencky|quartic|unilateral_quartic --dim 2|3 --mu MU --lambda LAMBDA\n"
+std::string usage() {
+  return "usage:\n"
+    "  caldera-point path --model " + henckyModelNames("|") + " --dim 2|3 --mu MU --lambda LAMBDA\n"
     "                     (--friction-angle-deg PHI | --alpha A) --path uniaxial|triaxial|shear|table\n"
     "                     [--confining-pressure P] [--table F.csv] [--steps N] [--max-strain E] [--output out.csv]\n"
     "  caldera-point batch [--benchmark N]\n";
+}
 
 // --key value pairs, each key at most once, only keys from the allowed list.
 std::map<std::string, std::string> parseOptions(int argc, char** argv, const std::vector<std::string>& allowed) {
@@ -69,7 +70,7 @@ int toInt(const std::string& key, const std::string& s) {
   return int(v);
 }
 
-std::string required(const std::map<std::string, std::string>& o, const std::string& key, const char* allowed) {
+std::string required(const std::map<std::string, std::string>& o, const std::string& key, const std::string& allowed) {
   auto it = o.find(key);
   if (it == o.end()) throw InputError("missing option " + key + " (" + allowed + ")");
   return it->second;
@@ -80,7 +81,7 @@ int runPathMode(int argc, char** argv) {
                               {"--model", "--dim", "--mu", "--lambda", "--friction-angle-deg", "--alpha", "--path",
                                "--confining-pressure", "--table", "--steps", "--max-strain", "--output"});
   PathOptions p;
-  p.elasticity.model = parseHenckyModel(required(o, "--model", "stvk_hencky, quartic, unilateral_quartic"));
+  p.elasticity.model = parseHenckyModel(required(o, "--model", henckyModelNames(", ")));
   const std::string dim = required(o, "--dim", "2 or 3");
   if (dim != "2" && dim != "3") throw InputError("option --dim must be 2 or 3, got '" + dim + "'");
   p.dim = std::stoi(dim);
@@ -197,13 +198,13 @@ int main(int argc, char** argv) {
     if (mode == "path") return runPathMode(argc, argv);
     if (mode == "batch") return runBatchMode(argc, argv);
     if (mode == "-h" || mode == "--help") {
-      std::fputs(kUsage, stdout);
+      std::fputs(usage().c_str(), stdout);
       return kExitOk;
     }
     throw InputError(mode.empty() ? "missing mode (allowed: path, batch)"
                                   : "unknown mode '" + mode + "' (allowed: path, batch)");
   } catch (const InputError& err) {
-    std::fprintf(stderr, "caldera-point: %s\n%s", err.what(), kUsage);
+    std::fprintf(stderr, "caldera-point: %s\n%s", err.what(), usage().c_str());
     return kExitBadInput;
   } catch (const NumericalError& err) {
     std::fprintf(stderr, "caldera-point: numerical failure: %s\n", err.what());

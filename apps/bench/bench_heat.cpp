@@ -30,7 +30,7 @@ struct Result {
   int rows = 0;
 };
 
-Result run(MPI_Comm comm, long target, const std::string& opts, const std::string& op, double dtFactor) {
+Result run(MPI_Comm comm, long target, const std::string& opts, HeatOperator op, double dtFactor) {
   const int side = static_cast<int>(std::lround(std::cbrt(target / 8.0)));  // cells per edge
   const double dx = 1.0 / 64;
   const double L = side * dx;
@@ -67,7 +67,7 @@ Result run(MPI_Comm comm, long target, const std::string& opts, const std::strin
   PetscInt rows;
   CALDERA_PETSC(MatGetSize(A, &rows, nullptr));
   res.rows = rows;
-  if (op == "assembled") {
+  if (op == HeatOperator::Assembled) {
     MatInfo info;
     CALDERA_PETSC(MatGetInfo(A, MAT_GLOBAL_SUM, &info));
     res.nnz = info.nz_used;
@@ -103,7 +103,7 @@ int main(int argc, char** argv) {
     for (std::string item; std::getline(list, item, ',');) pcs.push_back(item);
     for (double factor : {10.0, 1e4}) {
       for (const auto& pc : pcs) {
-        const Result r = run(comm, static_cast<long>(n), pc, "assembled", factor);
+        const Result r = run(comm, static_cast<long>(n), pc, HeatOperator::Assembled, factor);
         // CSR MatMult traffic: 12 bytes per nonzero (value + column) + 8 per row in, 8 out, 4 row ptr.
         const double bytes = r.nnz * 12 + r.rows * (8 + 8 + 8 + 4);
         if (rank == 0)
@@ -112,7 +112,7 @@ int main(int argc, char** argv) {
                       r.first.solve_seconds, r.first.iterations, r.second.setup_seconds, r.second.solve_seconds,
                       r.second.iterations, 1e3 * r.mult, bytes / r.mult / 1e9);
       }
-      const Result r = run(comm, static_cast<long>(n), "jacobi", "matrix_free", factor);
+      const Result r = run(comm, static_cast<long>(n), "jacobi", HeatOperator::MatrixFree, factor);
       if (rank == 0)
         std::printf("| matrix-free | jacobi | %g | %d | %.3f | %.3f | %.3f | %d | %.3f | %.3f | %d | %.2f | - |\n",
                     factor, r.first.unknowns, r.first.assemble_seconds, r.first.setup_seconds, r.first.solve_seconds,

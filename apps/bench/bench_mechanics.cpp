@@ -11,6 +11,7 @@
 
 #include <petscsys.h>
 
+#include <algorithm>
 #include <cmath>
 #include <iomanip>
 #include <iostream>
@@ -36,7 +37,8 @@ int main(int argc, char** argv) {
   }
   const bool column = scene == "column";
   const std::string m = *model ? model : column ? "stvk_hencky" : "fixed_corotated";
-  const bool sand = m != "fixed_corotated" && m != "neo_hookean";
+  const auto known = std::find(modelNames().begin(), modelNames().end(), m);  // else parseScene says so
+  const bool sand = known != modelNames().end() && isHencky(static_cast<Model>(known - modelNames().begin()));
   const double dx = 1.0 / n;
   std::ostringstream yaml;
   yaml << std::setprecision(17) << "dimension: 3\n"

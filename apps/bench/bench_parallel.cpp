@@ -75,7 +75,7 @@ int bench(MPI_Comm comm) {
   char partitionerBuf[16] = "sfc";
   PetscOptionsGetString(nullptr, nullptr, "-partitioner", partitionerBuf, sizeof partitionerBuf, nullptr);
   const std::string partitioner = partitionerBuf;
-  if (partitioner != "sfc" && partitioner != "metis") {
+  if (std::count(partitionerNames().begin(), partitionerNames().end(), partitioner) == 0) {
     if (rank == 0) std::fprintf(stderr, "bench_parallel: -partitioner %s (allowed: sfc, metis)\n", partitionerBuf);
     return 2;
   }

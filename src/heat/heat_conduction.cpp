@@ -63,8 +63,8 @@ struct HeatConduction<D>::Impl {
   int order = 1;           // heat.kernel's B-spline order
   int gridWidth = 3;       // the stencil width the grid was activated for (scene.kernel)
   double flipWeight = 1;   // 1 = FLIP, 0 = PIC (affine: flip_blend)
-  enum class Integrator { BackwardEuler, BDF2, CrankNicolson } integrator = Integrator::BackwardEuler;
-  enum class OperatorMode { Auto, Assembled, MatrixFree } mode = OperatorMode::Auto;
+  HeatIntegrator integrator = HeatIntegrator::BackwardEuler;
+  HeatOperator mode = HeatOperator::Auto;
   bool matrixFree = false;  // the operator of the current geometry
   bool shellIsA = false;    // A is the MATSHELL
   // heat.operator = auto: the first moving rebuilds probe both operators (rebuild 1 assembled,
@@ -127,25 +127,16 @@ struct HeatConduction<D>::Impl {
     if (order > static_cast<int>(scene.kernel))
       throw InputError("heat.kernel must not be wider than kernel: the grid is activated for kernel's stencil");
     const auto& h = scene.heat;
-    if (h.integrator == "backward_euler") integrator = Integrator::BackwardEuler;
-    else if (h.integrator == "bdf2") integrator = Integrator::BDF2;
-    else if (h.integrator == "crank_nicolson") integrator = Integrator::CrankNicolson;
-    else throw InputError("heat.integrator: unknown '" + h.integrator + "'; allowed: backward_euler, bdf2, crank_nicolson");
-    if (h.transfer == "pic") flipWeight = 0;
-    else if (h.transfer == "flip") flipWeight = 1;
-    else if (h.transfer == "blend") flipWeight = h.flip_blend;
-    else if (h.transfer == "affine") flipWeight = h.flip_blend;  // 1 (default): affine FLIP; 0: APIC
-    else throw InputError("heat.transfer: unknown '" + h.transfer + "'; allowed: pic, flip, blend, affine");
+    integrator = h.integrator;
+    // pic: 0; flip: 1; blend: flip_blend; affine: flip_blend (1, the default: affine FLIP; 0: APIC)
+    flipWeight = h.transfer == HeatTransfer::Pic ? 0 : h.transfer == HeatTransfer::Flip ? 1 : h.flip_blend;
     // The affine transfer's particle gradient exists only when it is used (effects cost nothing).
     // Step 0 estimates it (estimateGradients); a restarted run finds it in the checkpoint.
-    if (h.transfer == "affine") gradT = P.add("temperature_gradient", D, FieldKind::Real, "K/m");
-    if (h.operator_type == "matrix_free") mode = OperatorMode::MatrixFree;
-    else if (h.operator_type == "assembled") mode = OperatorMode::Assembled;
-    else if (h.operator_type != "auto")
-      throw InputError("heat.operator: unknown '" + h.operator_type + "'; allowed: auto, assembled, matrix_free");
-    matrixFree = mode == OperatorMode::MatrixFree;
+    if (h.transfer == HeatTransfer::Affine) gradT = P.add("temperature_gradient", D, FieldKind::Real, "K/m");
+    mode = h.operator_type;
+    matrixFree = mode == HeatOperator::MatrixFree;
     // BDF2 needs theta_p^{n-1}; as a particle field it migrates and is checkpointed with the rest.
-    if (integrator == Integrator::BDF2) Tprev = P.add("temperature_previous", 1, FieldKind::Real, "K");
+    if (integrator == HeatIntegrator::BDF2) Tprev = P.add("temperature_previous", 1, FieldKind::Real, "K");
 
     CALDERA_PETSC(KSPCreate(comm, &ksp));
     CALDERA_PETSC(KSPSetOptionsPrefix(ksp, "heat_"));
@@ -616,7 +607,7 @@ struct HeatConduction<D>::Impl {
     int local = moved || !haveGeometry || grid != &g || L != g.localNodes() || O != g.ownedNodes() || np != P.size();
     CALDERA_MPI(MPI_Allreduce(MPI_IN_PLACE, &local, 1, MPI_INT, MPI_MAX, comm));  // every rank alike
     const bool rebuild = local != 0;
-    if (rebuild && mode == OperatorMode::Auto) matrixFree = choice < 0 ? rebuilds == 2 : choice == 1;
+    if (rebuild && mode == HeatOperator::Auto) matrixFree = choice < 0 ? rebuilds == 2 : choice == 1;
     if (rebuild) geometry<K>(g);
     rep.reassembled = rebuild;
     if (rebuild) incrementValid = stateValid = false;
@@ -626,9 +617,9 @@ struct HeatConduction<D>::Impl {
 
     // Integrator of this step. BDF2 starts with backward Euler and takes variable-step weights
     // from the ratio to the last dt (bdf2.hpp).
-    const Bdf2Weights w = Bdf2Weights::of(dt / lastDt, integrator == Integrator::BDF2 && haveHistory);
+    const Bdf2Weights w = Bdf2Weights::of(dt / lastDt, integrator == HeatIntegrator::BDF2 && haveHistory);
     const bool bdf2 = w.secondOrder();
-    const bool cn = integrator == Integrator::CrankNicolson;
+    const bool cn = integrator == HeatIntegrator::CrankNicolson;
     const double cM = w.next, cH = cn ? 0.5 : 1.0;
 
     // P2G of the energy: theta_i^n = sum m c N theta_p / M_i. BDF2's theta_i^{n-1} is theta_i^n
@@ -775,7 +766,7 @@ struct HeatConduction<D>::Impl {
     const LimiterReport lim =
         limitTemperatures<D, K>(comm, g, xp, block, np, mc.data(), fixedT.data(), bounds[0], bounds[1], tp, work);
     rep.clipped = lim.clipped;
-    if (rebuild && mode == OperatorMode::Auto && choice < 0) measureOperator(now() - t0);
+    if (rebuild && mode == HeatOperator::Auto && choice < 0) measureOperator(now() - t0);
     rep.matrix_free = matrixFree;
     particleLast.assign(tp, tp + np);
     nodalState.assign(thetaNew.begin(), thetaNew.begin() + O);
@@ -962,8 +953,8 @@ std::string HeatConduction<D>::operatorSummary() const {
   const Impl& m = *impl_;
   std::ostringstream os;
   os << std::setprecision(3);
-  if (m.mode == Impl::OperatorMode::Assembled) os << "assembled (heat.operator)";
-  else if (m.mode == Impl::OperatorMode::MatrixFree) os << "matrix_free (heat.operator)";
+  if (m.mode == HeatOperator::Assembled) os << "assembled (heat.operator)";
+  else if (m.mode == HeatOperator::MatrixFree) os << "matrix_free (heat.operator)";
   else if (m.choice < 0) os << "auto: assembled (" << (m.rebuilds < 2 ? "grid reused, nothing to choose" : "not decided yet") << ")";
   else
     os << "auto: " << (m.choice == 1 ? "matrix_free" : "assembled") << " (measured per moving solve: assembled "

@@ -30,13 +30,13 @@ inline Scene scene(int D, const Vector& lower, const Vector& upper, double dx, i
   s.block_size = 4;
   s.kernel = static_cast<KernelOrder>(kernelOrder);
   s.heat.kernel = s.kernel;  // the tests choose the heat kernel with the grid's
-  s.heat.transfer = "flip";
+  s.heat.transfer = HeatTransfer::Flip;
   s.effects = {Effect::Heat};
   s.boundary_cells = 1;
   for (std::size_t m = 0; m < materials.size(); ++m) {
     MaterialSpec mat;
     mat.name = "m" + std::to_string(m);
-    mat.model = "fixed_corotated";
+    mat.model = Model::FixedCorotated;
     mat.density = materials[m][0];
     mat.specific_heat = materials[m][1];
     mat.conductivity = materials[m][2];

@@ -6,7 +6,7 @@ std::vector<Material> resolveMaterials(const Scene& scene) {
   std::vector<Material> out;
   for (const auto& spec : scene.materials) {
     Material m{&spec, {}, std::nullopt};
-    if (!spec.model.empty()) m.elasticity = {parseModel(spec.model), spec.mu, spec.lambda};  // heat-only: none
+    if (spec.model) m.elasticity = {*spec.model, spec.mu, spec.lambda};  // heat-only: none
     if (scene.has(Effect::Plasticity) && isHencky(m.elasticity.model)) {
       if (spec.alpha) m.yield = DruckerPrager::fromAlpha(*spec.alpha);
       else if (spec.friction_angle_deg) m.yield = DruckerPrager::fromFrictionAngle(*spec.friction_angle_deg);

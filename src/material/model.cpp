@@ -6,44 +6,18 @@
 
 namespace caldera {
 
-namespace {
-struct Named {
-  const char* name;
-  Model model;
-};
-constexpr Named kModels[] = {{"stvk_hencky", Model::StvkHencky},
-                             {"quartic", Model::Quartic},
-                             {"unilateral_quartic", Model::UnilateralQuartic},
-                             {"fixed_corotated", Model::FixedCorotated},
-                             {"neo_hookean", Model::NeoHookean}};
-
-std::string allowed(bool henckyOnly) {
-  std::string s;
-  for (const auto& m : kModels) {
-    if (henckyOnly && !isHencky(m.model)) continue;
-    if (!s.empty()) s += ", ";
-    s += m.name;
-  }
-  return s;
-}
-}  // namespace
-
-Model parseModel(const std::string& name) {
-  for (const auto& m : kModels)
-    if (name == m.name) return m.model;
-  throw InputError("unknown model '" + name + "' (allowed: " + allowed(false) + ")");
-}
-
 Model parseHenckyModel(const std::string& name) {
-  for (const auto& m : kModels)
-    if (name == m.name && isHencky(m.model)) return m.model;
-  throw InputError("unknown plastic model '" + name + "' (allowed: " + allowed(true) + ")");
+  const auto& names = modelNames();
+  for (std::size_t i = 0; i < names.size(); ++i)
+    if (name == names[i] && isHencky(static_cast<Model>(i))) return static_cast<Model>(i);
+  throw InputError("unknown plastic model '" + name + "' (allowed: " + henckyModelNames(", ") + ")");
 }
 
-const char* modelName(Model model) {
-  for (const auto& m : kModels)
-    if (m.model == model) return m.name;
-  return "?";
+std::string henckyModelNames(const std::string& separator) {
+  std::string s;
+  for (std::size_t i = 0; i < modelNames().size(); ++i)
+    if (isHencky(static_cast<Model>(i))) s += (s.empty() ? "" : separator) + modelNames()[i];
+  return s;
 }
 
 void validate(const Elasticity& e, const std::string& what) {

@@ -2,11 +2,9 @@
 #pragma once
 #include <string>
 
-namespace caldera {
+#include "scene/scene.hpp"  // Model and its names
 
-// The three Hencky models are the sand models (spec §2.1); the other two serve the mechanics
-// verification and elastic scenes.
-enum class Model { StvkHencky, Quartic, UnilateralQuartic, FixedCorotated, NeoHookean };
+namespace caldera {
 
 struct Elasticity {
   Model model = Model::StvkHencky;
@@ -16,16 +14,11 @@ struct Elasticity {
 // a = argmin_a ∫_{1/4}^{1} (a (x - 1)^4 - log^2 x)^2 dx, the notes' value (spec §2.1).
 inline constexpr double kQuarticA = 6.254421582537118;
 
-inline bool isHencky(Model m) {
-  return m == Model::StvkHencky || m == Model::Quartic || m == Model::UnilateralQuartic;
-}
-
-// Names as written in scenes and on the command line: stvk_hencky, quartic, unilateral_quartic,
-// fixed_corotated, neo_hookean. parseModel throws InputError naming the allowed values.
-Model parseModel(const std::string& name);
-// Only the Hencky models (the ones with a return mapping).
+// A Hencky model (the ones with a return mapping) by its name in modelNames() (command line, batch
+// input); throws InputError naming the allowed values.
 Model parseHenckyModel(const std::string& name);
-const char* modelName(Model m);
+// Their names from modelNames(), joined by `separator` (usage, messages).
+std::string henckyModelNames(const std::string& separator);
 
 // Throws InputError unless mu > 0 and lambda >= 0 are finite (what: where the values came from).
 void validate(const Elasticity& e, const std::string& what = "elasticity");

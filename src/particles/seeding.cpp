@@ -26,7 +26,7 @@ struct Point {
 
 template <int D>
 bool insideShape(const BodySpec& body, const Vec<D>& x) {
-  if (body.shape == "sphere") {
+  if (body.shape == Shape::Sphere) {
     double r2 = 0;
     for (int a = 0; a < D; ++a) r2 += (x[a] - body.center[a]) * (x[a] - body.center[a]);
     return r2 <= body.radius * body.radius;
@@ -42,7 +42,7 @@ template <int D> Vec<D> toVec(const std::vector<double>& v) { return Eigen::Map<
 template <int D, class Emit>
 void visitBody(const Scene& scene, const BodySpec& body, Emit&& emit) {
   const MaterialSpec& mat = scene.materials[body.material_index];
-  if (body.shape == "file") {
+  if (body.shape == Shape::File) {
     // Validated when the scene was loaded; the defaults fill what the file leaves out.
     const double cellShare = std::pow(scene.dx, D) / body.particles_per_cell;
     for (const ParticleRow& row : readParticleFile(body.path, D, scene.lower, scene.upper).rows) {
@@ -62,8 +62,8 @@ void visitBody(const Scene& scene, const BodySpec& body, Emit&& emit) {
   const double volume = std::pow(scene.dx, D) / perCell;
   Vec<D> lo, hi;
   for (int a = 0; a < D; ++a) {
-    lo[a] = body.shape == "sphere" ? body.center[a] - body.radius : body.lower[a];
-    hi[a] = body.shape == "sphere" ? body.center[a] + body.radius : body.upper[a];
+    lo[a] = body.shape == Shape::Sphere ? body.center[a] - body.radius : body.lower[a];
+    hi[a] = body.shape == Shape::Sphere ? body.center[a] + body.radius : body.upper[a];
   }
   const double h = scene.dx / perAxis;
   IVec<D> n;

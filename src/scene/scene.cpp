@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "core/error.hpp"
+#include "material/model.hpp"
 #include "scene/particle_file.hpp"
 #include "scene/yaml_check.hpp"
 
@@ -25,7 +26,6 @@ using yamlcheck::positive;
 namespace {
 
 const Names kWallNames = {"x_lower", "x_upper", "y_lower", "y_upper", "z_lower", "z_upper"};
-const Names kSandModels = {"stvk_hencky", "quartic", "unilateral_quartic"};
 const Names kTableNames = {"mu", "lambda", "friction_angle_deg", "conductivity", "specific_heat"};
 const Names kBodyCommonKeys = {"shape", "material", "velocity", "temperature", "particles_per_cell"};
 const char kAxes[] = "xyz";
@@ -65,15 +65,14 @@ SceneSchema buildSchema() {
   s.choices["dimension"] = {"2", "3"};
   s.choices["kernel"] = {"linear", "quadratic", "cubic"};  // order = KernelOrder - 1
   s.choices["effects[]"] = effectNames();
-  s.choices["materials[].model"] = {"fixed_corotated", "neo_hookean", "stvk_hencky", "quartic",
-                                    "unilateral_quartic"};
-  s.choices["bodies[].shape"] = {"box", "sphere", "file"};
+  s.choices["materials[].model"] = modelNames();
+  s.choices["bodies[].shape"] = shapeNames();
   s.choices["boundaries.*.type"] = {"sticky", "slip", "separating"};  // order = WallType
-  s.choices["heat.integrator"] = {"backward_euler", "bdf2", "crank_nicolson"};
+  s.choices["heat.integrator"] = heatIntegratorNames();
   s.choices["heat.kernel"] = {"linear", "quadratic", "cubic"};  // order = KernelOrder - 1
-  s.choices["heat.transfer"] = {"pic", "flip", "blend", "affine"};
-  s.choices["heat.operator"] = {"auto", "assembled", "matrix_free"};
-  s.choices["parallel.partitioner"] = {"sfc", "metis"};
+  s.choices["heat.transfer"] = heatTransferNames();
+  s.choices["heat.operator"] = heatOperatorNames();
+  s.choices["parallel.partitioner"] = partitionerNames();
   return s;
 }
 
@@ -82,6 +81,16 @@ const Names& choicesOf(const std::string& key) { return sceneSchema().choices.at
 
 int indexIn(const Names& names, const std::string& v) {
   return static_cast<int>(std::find(names.begin(), names.end(), v) - names.begin());
+}
+
+// The enum value of a choice read against its name table (the table is in enum order).
+template <class E>
+E parsed(const Names& names, const std::string& v) {
+  return static_cast<E>(indexIn(names, v));
+}
+template <class E>
+const char* nameIn(const Names& names, E e) {
+  return names.at(static_cast<std::size_t>(e)).c_str();
 }
 
 // Ranges of the numeric material keys; tables of a quantity obey the same range.
@@ -134,9 +143,7 @@ const std::vector<MaterialNeeds> kMaterialNeeds = {
     {Effect::PlasticHeating, true, {{"taylor_quinney"}}},
 };
 
-bool isSand(const std::string& model) {
-  return std::find(kSandModels.begin(), kSandModels.end(), model) != kSandModels.end();
-}
+bool isSand(const std::optional<Model>& model) { return model && isHencky(*model); }
 
 std::string fmt(double v) {
   std::ostringstream s;
@@ -286,9 +293,10 @@ class SceneReader {
     m.line = f.line();
     m.name = f["name"].text();
     const Field model = f["model"];  // a heat-only scene has no use for a mechanical model
-    if (s_.has(Effect::Mechanics) || model.present()) m.model = model.choice(choicesOf("materials[].model"));
+    if (s_.has(Effect::Mechanics) || model.present())
+      m.model = parsed<Model>(modelNames(), model.choice(modelNames()));
     if (isSand(m.model) && !s_.has(Effect::Mechanics))
-      model.fail("'" + m.model + "' is a sand model (" + yamlcheck::join(kSandModels) +
+      model.fail(std::string("'") + modelName(*m.model) + "' is a sand model (" + henckyModelNames(", ") +
                  ") and needs the mechanics effect");
     m.density = f["density"].number(materialRanges().at("density"));
     std::map<std::string, std::optional<double>> v;
@@ -379,18 +387,19 @@ class SceneReader {
       f.keys(any_shape);
       BodySpec b;
       b.line = f.line();
-      b.shape = f["shape"].choice(shapes);
-      f.keys(keysOf("bodies[] " + b.shape));
+      const std::string shape = f["shape"].choice(shapes);
+      b.shape = parsed<Shape>(shapes, shape);
+      f.keys(keysOf("bodies[] " + shape));
       b.material = f["material"].choice(defined, "defined materials");
       b.material_index = indexIn(defined, b.material);
       b.velocity = f["velocity"].present() ? f["velocity"].vector(dim()) : Vector(dim(), 0.0);
       bool fileTemperature = false;
-      if (b.shape == "box") {
+      if (b.shape == Shape::Box) {
         const Box box = readBox(f);
         b.lower = box.lower;
         b.upper = box.upper;
         requireInsideDomain(f, b.lower, b.upper);
-      } else if (b.shape == "sphere") {
+      } else if (b.shape == Shape::Sphere) {
         b.center = f["center"].vector(dim());
         b.radius = f["radius"].number(positive());
         Vector lo = b.center, hi = b.center;
@@ -400,7 +409,7 @@ class SceneReader {
         fileTemperature = readParticleFile(f, b);
       }
       if (s_.has(Effect::Heat) && !fileTemperature) {
-        if (b.shape == "file" && !f.has("temperature"))
+        if (b.shape == Shape::File && !f.has("temperature"))
           f["temperature"].fail("missing; required: a number >= 0, or a temperature column in the particle file");
         b.temperature = f["temperature"].number(atLeast(0));
       } else
@@ -415,7 +424,7 @@ class SceneReader {
   void readLattice(const Field& f, BodySpec& b) const {
     const Field ppc = f["particles_per_cell"];
     b.particles_per_cell = ppc.integer(1 << s_.dimension, atLeast(1));
-    if (b.shape == "file") return;
+    if (b.shape == Shape::File) return;
     const long k = std::lround(std::pow(b.particles_per_cell, 1.0 / s_.dimension));
     if (std::lround(std::pow(k, s_.dimension)) != b.particles_per_cell)
       ppc.fail("must be n^" + std::to_string(s_.dimension) + " for a whole n (particles sit on an n^" +
@@ -489,16 +498,19 @@ class SceneReader {
     requireEffect(h, Effect::Heat);
     h.keys(keysOf("heat"));
     HeatSpec& heat = s_.heat;
-    heat.integrator = h["integrator"].choice(heat.integrator, choicesOf("heat.integrator"));
+    heat.integrator = parsed<HeatIntegrator>(
+        heatIntegratorNames(), h["integrator"].choice(heatIntegratorName(heat.integrator), heatIntegratorNames()));
     // The heat stencil must lie inside the grid's (activated for `kernel`): order <= kernel's.
     heat.kernel = static_cast<KernelOrder>(
         1 + indexIn(choicesOf("heat.kernel"), h["kernel"].choice("linear", choicesOf("heat.kernel"))));
     if (heat.kernel > s_.kernel)
       h["kernel"].fail("must not be wider than kernel (" + choicesOf("kernel").at(static_cast<int>(s_.kernel) - 1) +
                        "): the grid is activated for that kernel's stencil");
-    heat.transfer = h["transfer"].choice(heat.transfer, choicesOf("heat.transfer"));
+    heat.transfer = parsed<HeatTransfer>(
+        heatTransferNames(), h["transfer"].choice(heatTransferName(heat.transfer), heatTransferNames()));
     heat.flip_blend = h["flip_blend"].number(heat.flip_blend, interval(0, 1, false, false));
-    heat.operator_type = h["operator"].choice(heat.operator_type, choicesOf("heat.operator"));
+    heat.operator_type = parsed<HeatOperator>(
+        heatOperatorNames(), h["operator"].choice(heatOperatorName(heat.operator_type), heatOperatorNames()));
     heat.dt = h["dt"].number(heat.dt, atLeast(0));
     const Field every = h["every"];
     heat.every = every.integer(0, atLeast(1));
@@ -526,7 +538,8 @@ class SceneReader {
         o["checkpoint_every_frames"].integer(0, atLeast(0));
     const Field p = root_["parallel"];
     p.keys(keysOf("parallel"));
-    s_.partitioner = p["partitioner"].choice(s_.partitioner, choicesOf("parallel.partitioner"));
+    s_.partitioner = parsed<Partitioner>(
+        partitionerNames(), p["partitioner"].choice(partitionerName(s_.partitioner), partitionerNames()));
     s_.rebalance_threshold = p["rebalance_threshold"].number(s_.rebalance_threshold, atLeast(1));
     s_.seed = static_cast<unsigned>(root_["seed"].integer(1, atLeast(0)));
   }
@@ -545,6 +558,43 @@ const std::vector<std::string>& effectNames() {
                                                  "plastic_heating"};
   return names;
 }
+
+const std::vector<std::string>& modelNames() {
+  static const std::vector<std::string> names = {"fixed_corotated", "neo_hookean", "stvk_hencky", "quartic",
+                                                 "unilateral_quartic"};
+  return names;
+}
+const char* modelName(Model m) { return nameIn(modelNames(), m); }
+
+const std::vector<std::string>& shapeNames() {
+  static const std::vector<std::string> names = {"box", "sphere", "file"};
+  return names;
+}
+const char* shapeName(Shape s) { return nameIn(shapeNames(), s); }
+
+const std::vector<std::string>& heatIntegratorNames() {
+  static const std::vector<std::string> names = {"backward_euler", "bdf2", "crank_nicolson"};
+  return names;
+}
+const char* heatIntegratorName(HeatIntegrator i) { return nameIn(heatIntegratorNames(), i); }
+
+const std::vector<std::string>& heatTransferNames() {
+  static const std::vector<std::string> names = {"pic", "flip", "blend", "affine"};
+  return names;
+}
+const char* heatTransferName(HeatTransfer t) { return nameIn(heatTransferNames(), t); }
+
+const std::vector<std::string>& heatOperatorNames() {
+  static const std::vector<std::string> names = {"auto", "assembled", "matrix_free"};
+  return names;
+}
+const char* heatOperatorName(HeatOperator o) { return nameIn(heatOperatorNames(), o); }
+
+const std::vector<std::string>& partitionerNames() {
+  static const std::vector<std::string> names = {"sfc", "metis"};
+  return names;
+}
+const char* partitionerName(Partitioner p) { return nameIn(partitionerNames(), p); }
 
 const SceneSchema& sceneSchema() {
   static const SceneSchema schema = buildSchema();
@@ -605,7 +655,7 @@ std::string describe(const Scene& s) {
   o << "materials (" << s.materials.size() << ")\n";
   for (std::size_t i = 0; i < s.materials.size(); ++i) {
     const MaterialSpec& m = s.materials[i];
-    o << "  [" << i << "] " << m.name << ": " << (m.model.empty() ? "no mechanical model" : m.model)
+    o << "  [" << i << "] " << m.name << ": " << (m.model ? modelName(*m.model) : "no mechanical model")
       << (isSand(m.model) ? " (sand)" : "")
       << ", density " << fmt(m.density) << " kg/m^3\n";
     if (s.has(Effect::Mechanics))
@@ -630,12 +680,12 @@ std::string describe(const Scene& s) {
   o << "bodies (" << s.bodies.size() << ")\n";
   for (std::size_t i = 0; i < s.bodies.size(); ++i) {
     const BodySpec& b = s.bodies[i];
-    o << "  [" << i << "] " << b.shape << " ";
-    if (b.shape == "box") o << fmt(b.lower) << " .. " << fmt(b.upper);
-    if (b.shape == "sphere") o << "center " << fmt(b.center) << " radius " << fmt(b.radius);
-    if (b.shape == "file") o << b.path;
+    o << "  [" << i << "] " << shapeName(b.shape) << " ";
+    if (b.shape == Shape::Box) o << fmt(b.lower) << " .. " << fmt(b.upper);
+    if (b.shape == Shape::Sphere) o << "center " << fmt(b.center) << " radius " << fmt(b.radius);
+    if (b.shape == Shape::File) o << b.path;
     o << ", material " << b.material;
-    if (b.shape != "file")
+    if (b.shape != Shape::File)
       o << ", " << b.particles_per_cell << " particles/cell" << (b.jitter ? " jittered" : "");
     o << ", velocity " << fmt(b.velocity) << " m/s";
     if (s.has(Effect::Heat)) o << ", temperature " << fmt(b.temperature) << " K";
@@ -657,10 +707,10 @@ std::string describe(const Scene& s) {
 
   if (s.has(Effect::Heat)) {
     const HeatSpec& h = s.heat;
-    o << "heat\n  integrator " << h.integrator << ", kernel " << choicesOf("heat.kernel").at(static_cast<int>(h.kernel) - 1)
-      << ", transfer " << h.transfer;
-    if (h.transfer == "blend" || h.transfer == "affine") o << " (flip " << fmt(h.flip_blend) << ")";
-    o << ", operator " << h.operator_type << ", dt "
+    o << "heat\n  integrator " << heatIntegratorName(h.integrator) << ", kernel " << choicesOf("heat.kernel").at(static_cast<int>(h.kernel) - 1)
+      << ", transfer " << heatTransferName(h.transfer);
+    if (h.transfer == HeatTransfer::Blend || h.transfer == HeatTransfer::Affine) o << " (flip " << fmt(h.flip_blend) << ")";
+    o << ", operator " << heatOperatorName(h.operator_type) << ", dt "
       << (h.dt > 0 ? fmt(h.dt) + " s" : "from time step control");
     if (h.every > 0) o << ", every " << h.every << " mechanics steps";
     o << "\n";
@@ -675,7 +725,7 @@ std::string describe(const Scene& s) {
     << (s.checkpoint_every_frames > 0 ? "every " + std::to_string(s.checkpoint_every_frames) + " frames"
                                       : std::string("only on request"))
     << "\n";
-  o << "parallel\n  partitioner " << s.partitioner << ", rebalance above " << fmt(s.rebalance_threshold)
+  o << "parallel\n  partitioner " << partitionerName(s.partitioner) << ", rebalance above " << fmt(s.rebalance_threshold)
     << " (max/mean cost)\nseed " << s.seed << "\n";
   return o.str();
 }

@@ -27,13 +27,38 @@ const std::vector<std::string>& effectNames();  // allowed values, in the order 
 
 enum class KernelOrder { Linear = 1, Quadratic = 2, Cubic = 3 };
 
+// The other choices a scene makes. Each enum has one table of the names scenes use, in enum order;
+// the schema's allowed values, describe() and the messages all read it.
+// Elastic models: the three Hencky ones are the sand models (spec §2.1).
+enum class Model { FixedCorotated, NeoHookean, StvkHencky, Quartic, UnilateralQuartic };
+const std::vector<std::string>& modelNames();
+const char* modelName(Model m);
+inline bool isHencky(Model m) {
+  return m == Model::StvkHencky || m == Model::Quartic || m == Model::UnilateralQuartic;
+}
+enum class Shape { Box, Sphere, File };
+const std::vector<std::string>& shapeNames();
+const char* shapeName(Shape s);
+enum class HeatIntegrator { BackwardEuler, BDF2, CrankNicolson };
+const std::vector<std::string>& heatIntegratorNames();
+const char* heatIntegratorName(HeatIntegrator i);
+enum class HeatTransfer { Pic, Flip, Blend, Affine };
+const std::vector<std::string>& heatTransferNames();
+const char* heatTransferName(HeatTransfer t);
+enum class HeatOperator { Auto, Assembled, MatrixFree };
+const std::vector<std::string>& heatOperatorNames();
+const char* heatOperatorName(HeatOperator o);
+enum class Partitioner { Sfc, Metis };
+const std::vector<std::string>& partitionerNames();
+const char* partitionerName(Partitioner p);
+
 struct Table {  // piecewise-linear function of temperature, clamped outside the range
   std::vector<double> temperature, value;
 };
 
 struct MaterialSpec {
   std::string name;
-  std::string model;  // fixed_corotated | neo_hookean | stvk_hencky | quartic | unilateral_quartic; "" without mechanics
+  std::optional<Model> model;  // none without mechanics
   double density = 0;  // kg/m^3
   double mu = 0, lambda = 0;  // Lame parameters (or from youngs_modulus/poisson_ratio)
   // Drucker-Prager (sand models): friction angle in degrees, or alpha given directly.
@@ -52,7 +77,7 @@ struct MaterialSpec {
 };
 
 struct BodySpec {
-  std::string shape;  // box | sphere | file
+  Shape shape = Shape::Box;
   Vector lower, upper;     // box
   Vector center;           // sphere
   double radius = 0;       // sphere
@@ -87,11 +112,11 @@ struct FixedTemperatureRegion {  // particles inside the box are held at a tempe
 };
 
 struct HeatSpec {
-  std::string integrator = "backward_euler";  // backward_euler | bdf2 | crank_nicolson
+  HeatIntegrator integrator = HeatIntegrator::BackwardEuler;
   KernelOrder kernel = KernelOrder::Linear;    // B-spline of the heat operator and transfers (<= kernel)
-  std::string transfer = "affine";            // pic | flip | blend | affine
+  HeatTransfer transfer = HeatTransfer::Affine;
   double flip_blend = 1.0;                    // 1 = pure FLIP, 0 = pure PIC (for "blend")
-  std::string operator_type = "assembled";       // auto | assembled | matrix_free
+  HeatOperator operator_type = HeatOperator::Assembled;
   double dt = 0;  // heat-only scenes: fixed time step (0 = from time.dt_max); with mechanics: heat's own step
   int every = 0;  // with mechanics: one heat solve every `every` mechanics steps (0 = not given)
   std::vector<HeatSourceSpec> sources;
@@ -125,7 +150,7 @@ struct Scene {
   bool write_output = true;
   int checkpoint_every_frames = 0;  // 0 = no periodic checkpoints
   // parallel
-  std::string partitioner = "sfc";    // sfc | metis
+  Partitioner partitioner = Partitioner::Sfc;
   double rebalance_threshold = 1.10;  // max/mean step cost that triggers a repartition
   unsigned seed = 1;
 

@@ -59,9 +59,9 @@ SceneFields<D> addSceneFields(const Scene& scene, const std::vector<Material>& m
   }
   // The heat solver's own fields (the affine transfer's gradient, BDF2's history); HeatConduction
   // finds them here, so a restore and the memory estimate see them.
-  if (scene.has(Effect::Heat) && scene.heat.transfer == "affine")
+  if (scene.has(Effect::Heat) && scene.heat.transfer == HeatTransfer::Affine)
     P.add("temperature_gradient", D, FieldKind::Real, "K/m");
-  if (scene.has(Effect::Heat) && scene.heat.integrator == "bdf2")
+  if (scene.has(Effect::Heat) && scene.heat.integrator == HeatIntegrator::BDF2)
     P.add("temperature_previous", 1, FieldKind::Real, "K");
   return f;
 }
@@ -150,15 +150,15 @@ std::string Simulation<D>::bodyBehindWallPlanes(long count) const {
   std::size_t culprit = scene_.bodies.size();
   for (std::size_t b = 0; b < scene_.bodies.size() && culprit == scene_.bodies.size(); ++b) {
     const BodySpec& body = scene_.bodies[b];
-    for (int a = 0; a < D && body.shape != "file"; ++a) {
-      const bool sphere = body.shape == "sphere";
+    for (int a = 0; a < D && body.shape != Shape::File; ++a) {
+      const bool sphere = body.shape == Shape::Sphere;
       const double lo = sphere ? body.center[a] - body.radius : body.lower[a];
       const double hi = sphere ? body.center[a] + body.radius : body.upper[a];
       if (lo < planes.lower[a] || hi > planes.upper[a]) culprit = b;
     }
   }
   for (std::size_t b = 0; b < scene_.bodies.size() && culprit == scene_.bodies.size(); ++b)
-    if (scene_.bodies[b].shape == "file") culprit = b;
+    if (scene_.bodies[b].shape == Shape::File) culprit = b;
   std::ostringstream os;
   os << scene_.file;
   if (culprit < scene_.bodies.size()) os << ":" << scene_.bodies[culprit].line << ": bodies[" << culprit << "]";
@@ -220,7 +220,7 @@ RebalanceReport Simulation<D>::rebalance() {
   RebalanceReport r;
   r.imbalance_before = partitionQuality<D>(comm_, blocks, partition_, face).imbalance;
   Partition next = Partition::spaceFillingCurve(comm_, blocks);
-  if (scene_.partitioner == "metis") next.assign(metisOwners<D>(comm_, Partition::gather(comm_, blocks), partition_, face));
+  if (scene_.partitioner == Partitioner::Metis) next.assign(metisOwners<D>(comm_, Partition::gather(comm_, blocks), partition_, face));
   partition_ = std::move(next);
   gridStale_ = true;
   const PartitionQuality q = partitionQuality<D>(comm_, blocks, partition_, face);

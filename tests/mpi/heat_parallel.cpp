@@ -26,15 +26,15 @@ int worldRank() {
 }
 
 // A scene with everything switched on: two materials, a prescribed wall, a flux wall, a source.
-// `transfer` "affine" runs linear heat under the quadratic grid with the affine transfer, blended
+// `transfer` HeatTransfer::Affine runs linear heat under the quadratic grid with the affine transfer, blended
 // with PIC (flip_blend 0.7) so that the affine P2G runs every step, not only on the first.
 template <int D>
-Scene richScene(const std::string& integrator, const std::string& op = "assembled", const std::string& transfer = "flip") {
+Scene richScene(HeatIntegrator integrator, HeatOperator op = HeatOperator::Assembled, HeatTransfer transfer = HeatTransfer::Flip) {
   Scene s = scene(D, Vector(D, 0.0), Vector(D, 1.0), D == 2 ? 1.0 / 32 : 1.0 / 12, 2, {{1000, 800, 2.0}, {2500, 500, 60.0}});
   s.heat.integrator = integrator;
   s.heat.operator_type = op;
   s.heat.transfer = transfer;
-  if (transfer == "affine") {
+  if (transfer == HeatTransfer::Affine) {
     s.heat.kernel = KernelOrder::Linear;
     s.heat.flip_blend = 0.7;
   }
@@ -54,8 +54,8 @@ void fillRich(HeatRun<D>& r) {
 }
 
 template <int D>
-std::vector<std::pair<long, double>> runRich(MPI_Comm comm, const std::string& integrator, int steps, const std::string& op,
-                                             const std::string& transfer) {
+std::vector<std::pair<long, double>> runRich(MPI_Comm comm, HeatIntegrator integrator, int steps, HeatOperator op,
+                                             HeatTransfer transfer) {
   HeatRun<D> r(comm, richScene<D>(integrator, op, transfer));
   fillRich(r);
   r.start();
@@ -65,7 +65,7 @@ std::vector<std::pair<long, double>> runRich(MPI_Comm comm, const std::string& i
 }
 
 template <int D>
-void oneVsTwo(const std::string& integrator, const std::string& op = "assembled", const std::string& transfer = "flip") {
+void oneVsTwo(HeatIntegrator integrator, HeatOperator op = HeatOperator::Assembled, HeatTransfer transfer = HeatTransfer::Flip) {
   self();  // the split is collective: every rank takes part before rank 0 uses it alone
   const auto two = runRich<D>(PETSC_COMM_WORLD, integrator, 10, op, transfer);
   if (worldRank() == 0) {
@@ -83,7 +83,7 @@ void oneVsTwo(const std::string& integrator, const std::string& op = "assembled"
     const auto initial = gatherTemperatures(self(), start.body);
     for (std::size_t k = 0; k < one.size(); ++k) change = std::max(change, std::abs(one[k].second - initial[k].second));
     std::printf("%dD %s %s %s: max |theta_1 - theta_2| = %.2e K over %zu particles (max change %.2f K)\n", D,
-                integrator.c_str(), op.c_str(), transfer.c_str(), worst, one.size(), change);
+                heatIntegratorName(integrator), heatOperatorName(op), heatTransferName(transfer), worst, one.size(), change);
     EXPECT_LT(worst, 1e-10 * 300);
     EXPECT_GT(change, 1.0);
   }
@@ -91,15 +91,15 @@ void oneVsTwo(const std::string& integrator, const std::string& op = "assembled"
 
 }  // namespace
 
-TEST(HeatParallel, OneVsTwoRanks2DBackwardEuler) { oneVsTwo<2>("backward_euler"); }
-TEST(HeatParallel, OneVsTwoRanks2DBdf2) { oneVsTwo<2>("bdf2"); }
-TEST(HeatParallel, OneVsTwoRanks2DCrankNicolsonMatrixFree) { oneVsTwo<2>("crank_nicolson", "matrix_free"); }
-TEST(HeatParallel, OneVsTwoRanks3DBackwardEuler) { oneVsTwo<3>("backward_euler"); }
-TEST(HeatParallel, OneVsTwoRanks2DAffineLinearHeat) { oneVsTwo<2>("backward_euler", "assembled", "affine"); }
-TEST(HeatParallel, OneVsTwoRanks3DAffineLinearHeatMatrixFree) { oneVsTwo<3>("bdf2", "matrix_free", "affine"); }
+TEST(HeatParallel, OneVsTwoRanks2DBackwardEuler) { oneVsTwo<2>(HeatIntegrator::BackwardEuler); }
+TEST(HeatParallel, OneVsTwoRanks2DBdf2) { oneVsTwo<2>(HeatIntegrator::BDF2); }
+TEST(HeatParallel, OneVsTwoRanks2DCrankNicolsonMatrixFree) { oneVsTwo<2>(HeatIntegrator::CrankNicolson, HeatOperator::MatrixFree); }
+TEST(HeatParallel, OneVsTwoRanks3DBackwardEuler) { oneVsTwo<3>(HeatIntegrator::BackwardEuler); }
+TEST(HeatParallel, OneVsTwoRanks2DAffineLinearHeat) { oneVsTwo<2>(HeatIntegrator::BackwardEuler, HeatOperator::Assembled, HeatTransfer::Affine); }
+TEST(HeatParallel, OneVsTwoRanks3DAffineLinearHeatMatrixFree) { oneVsTwo<3>(HeatIntegrator::BDF2, HeatOperator::MatrixFree, HeatTransfer::Affine); }
 
 TEST(HeatParallel, InsulatedConservationTwoRanks) {
-  for (const char* integrator : {"backward_euler", "bdf2", "crank_nicolson"}) {
+  for (HeatIntegrator integrator : {HeatIntegrator::BackwardEuler, HeatIntegrator::BDF2, HeatIntegrator::CrankNicolson}) {
     Scene s = scene(3, Vector(3, 0.0), Vector(3, 1.0), 1.0 / 12, 2, {{1000, 800, 2.0}, {2500, 500, 60.0}});
     s.heat.integrator = integrator;
     HeatRun<3> r(PETSC_COMM_WORLD, s);
@@ -110,7 +110,7 @@ TEST(HeatParallel, InsulatedConservationTwoRanks) {
     const double E0 = r.energy();
     for (int n = 0; n < 100; ++n) r.step(50.0, n, n == 0);
     const double drift = std::abs(r.energy() - E0) / E0;
-    if (worldRank() == 0) std::printf("2 ranks %s: energy drift after 100 steps %.2e\n", integrator, drift);
+    if (worldRank() == 0) std::printf("2 ranks %s: energy drift after 100 steps %.2e\n", heatIntegratorName(integrator), drift);
     EXPECT_LT(drift, 100 * 1e-10);
   }
 }
@@ -173,7 +173,7 @@ Entries gather(::Mat A, const std::vector<typename HeatConduction<D>::Unknown>& 
 
 template <int D>
 Entries operatorOn(MPI_Comm comm) {
-  Scene s = richScene<D>("backward_euler");
+  Scene s = richScene<D>(HeatIntegrator::BackwardEuler);
   HeatRun<D> r(comm, s);
   Vec<D> lo = Vec<D>::Constant(0.3), hi = Vec<D>::Constant(0.7);
   addBox<D>(r.comm, r.body, s, lo, hi, 2, [](const Vec<D>& x) { return x[0] < 0.5 ? 0 : 1; },

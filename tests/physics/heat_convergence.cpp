@@ -22,11 +22,11 @@ double mode(const Vec<D>& x, double t) {
 // against the analytic mode, or against `reference` (same particles) when given.
 // Same, with the time steps given one by one (they sum to tEnd).
 template <int D>
-double runSteps(double dx, const std::vector<double>& dts, const std::string& integrator,
+double runSteps(double dx, const std::vector<double>& dts, HeatIntegrator integrator,
                 std::vector<double>* out = nullptr, int order = 2) {
   Scene s = scene(D, Vector(D, -0.25), Vector(D, 1.25), dx, order, {{1.0, 1.0, 1.0}});
   s.heat.integrator = integrator;
-  s.heat.transfer = "flip";
+  s.heat.transfer = HeatTransfer::Flip;
   HeatRun<D> r(PETSC_COMM_WORLD, s);
   addBox<D>(r.comm, r.body, s, Vec<D>::Zero(), Vec<D>::Ones(), 2, [](const Vec<D>&) { return 0; },
             [](const Vec<D>& x) { return mode<D>(x, 0); });
@@ -42,11 +42,11 @@ double runSteps(double dx, const std::vector<double>& dts, const std::string& in
 }
 
 template <int D>
-double run(double dx, int steps, double tEnd, const std::string& integrator, std::vector<double>* out = nullptr,
+double run(double dx, int steps, double tEnd, HeatIntegrator integrator, std::vector<double>* out = nullptr,
            const std::vector<double>* reference = nullptr, int order = 2) {
   Scene s = scene(D, Vector(D, -0.25), Vector(D, 1.25), dx, order, {{1.0, 1.0, 1.0}});
   s.heat.integrator = integrator;
-  s.heat.transfer = "flip";
+  s.heat.transfer = HeatTransfer::Flip;
   HeatRun<D> r(PETSC_COMM_WORLD, s);
   addBox<D>(r.comm, r.body, s, Vec<D>::Zero(), Vec<D>::Ones(), 2, [](const Vec<D>&) { return 0; },
             [](const Vec<D>& x) { return mode<D>(x, 0); });
@@ -74,7 +74,7 @@ void space(const std::vector<double>& dxs, int kernel, double expected, double t
   const double tEnd = 0.5 / (D * kPi * kPi);
   std::vector<double> err;
   for (double dx : dxs) {
-    err.push_back(run<D>(dx, 100, tEnd, "bdf2", nullptr, nullptr, kernel));
+    err.push_back(run<D>(dx, 100, tEnd, HeatIntegrator::BDF2, nullptr, nullptr, kernel));
     std::printf("%dD kernel %d dx 1/%g: relative L2 error %.3e\n", D, kernel, 1 / dx, err.back());
   }
   for (std::size_t k = 1; k < err.size(); ++k) {
@@ -99,7 +99,7 @@ template <int D>
 void time(double dx, const std::vector<int>& steps, double tolerance) {
   const double tEnd = 1.0 / (D * kPi * kPi);
   for (const auto& [integrator, expected] :
-       std::vector<std::pair<std::string, double>>{{"backward_euler", 1.0}, {"bdf2", 2.0}, {"crank_nicolson", 2.0}}) {
+       std::vector<std::pair<HeatIntegrator, double>>{{HeatIntegrator::BackwardEuler, 1.0}, {HeatIntegrator::BDF2, 2.0}, {HeatIntegrator::CrankNicolson, 2.0}}) {
     std::vector<std::vector<double>> sol(steps.size());
     for (std::size_t k = 0; k < steps.size(); ++k) run<D>(dx, steps[k], tEnd, integrator, &sol[k]);
     std::vector<double> diff;
@@ -113,9 +113,9 @@ void time(double dx, const std::vector<int>& steps, double tolerance) {
     }
     for (std::size_t k = 1; k < diff.size(); ++k) {
       const double p = order(diff[k - 1], diff[k], 2.0);
-      std::printf("%dD %s steps %d/%d/%d: differences %.3e %.3e, observed time order %.2f\n", D, integrator.c_str(),
+      std::printf("%dD %s steps %d/%d/%d: differences %.3e %.3e, observed time order %.2f\n", D, heatIntegratorName(integrator),
                   steps[k - 1], steps[k], steps[k + 1], diff[k - 1], diff[k], p);
-      EXPECT_NEAR(p, expected, tolerance) << integrator;
+      EXPECT_NEAR(p, expected, tolerance) << heatIntegratorName(integrator);
     }
   }
 }
@@ -132,12 +132,12 @@ TEST(HeatConvergence, TimeVariableStepBdf2) {
   constexpr int D = 2;
   const double dx = 1.0 / 16, tEnd = 1.0 / (D * kPi * kPi);
   std::vector<double> reference;
-  run<D>(dx, 2560, tEnd, "bdf2", &reference);
+  run<D>(dx, 2560, tEnd, HeatIntegrator::BDF2, &reference);
   std::vector<double> err;
   for (int steps : {10, 20, 40, 80}) {
     std::vector<double> dts(steps), sol;
     for (int n = 0; n < steps; ++n) dts[n] = tEnd / steps * (n % 2 == 0 ? 1.3 : 0.7);
-    runSteps<D>(dx, dts, "bdf2", &sol);
+    runSteps<D>(dx, dts, HeatIntegrator::BDF2, &sol);
     double e = 0, norm = 0;
     for (std::size_t p = 0; p < sol.size(); ++p) {
       e += std::pow(sol[p] - reference[p], 2);

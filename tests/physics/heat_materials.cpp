@@ -13,7 +13,7 @@ namespace {
 // Slab [0, L] along x, insulated across, walls at x = 0 (T0) and x = L (T1), interface at x = a.
 // theta(x) = T0 - q x / k0 for x < a, theta(a) - q (x - a) / k1 beyond, q = (T0 - T1) / (a/k0 + (L-a)/k1).
 template <int D>
-void steadyTwoMaterials(double k0, double k1, const std::string& integrator) {
+void steadyTwoMaterials(double k0, double k1, HeatIntegrator integrator) {
   const double dx = 0.05, L = 1.0, a = 0.4, T0 = 300, T1 = 400;
   Vector lo(D, 0.0), hi(D, 4 * dx);
   hi[0] = L;
@@ -39,16 +39,16 @@ void steadyTwoMaterials(double k0, double k1, const std::string& integrator) {
   for (std::size_t p = 0; p < r.size(); ++p) worst = std::max(worst, std::abs(r.theta()[p] - exact(r.x()[p])));
   MPI_Allreduce(MPI_IN_PLACE, &worst, 1, MPI_DOUBLE, MPI_MAX, r.comm);
   std::printf("%dD k0/k1 = %g/%g %s: max |theta - exact| = %.2e K (interface theta %.4f K)\n", D, k0, k1,
-              integrator.c_str(), worst, T0 - q * a / k0);
+              heatIntegratorName(integrator), worst, T0 - q * a / k0);
   EXPECT_LT(worst, 1e-6 * std::abs(T1 - T0));
 }
 
 }  // namespace
 
 // Linear basis, interface on a node: the discrete steady state is exactly piecewise linear.
-TEST(HeatMaterials, SteadyContrast1000In2D) { steadyTwoMaterials<2>(1.0, 1000.0, "backward_euler"); }
-TEST(HeatMaterials, SteadyContrast1000In2DReversed) { steadyTwoMaterials<2>(1000.0, 1.0, "bdf2"); }
-TEST(HeatMaterials, SteadyContrast1000In3D) { steadyTwoMaterials<3>(1.0, 1000.0, "backward_euler"); }
+TEST(HeatMaterials, SteadyContrast1000In2D) { steadyTwoMaterials<2>(1.0, 1000.0, HeatIntegrator::BackwardEuler); }
+TEST(HeatMaterials, SteadyContrast1000In2DReversed) { steadyTwoMaterials<2>(1000.0, 1.0, HeatIntegrator::BDF2); }
+TEST(HeatMaterials, SteadyContrast1000In3D) { steadyTwoMaterials<3>(1.0, 1000.0, HeatIntegrator::BackwardEuler); }
 
 namespace {
 
@@ -76,19 +76,19 @@ void robust(HeatRun<D>& r, double dt, int steps, double rangeSlack = 0.25, doubl
   ASSERT_TRUE(std::isfinite(r1[0]) && std::isfinite(r1[1]));
   const double drift = std::abs(r.energy() - E0) / std::abs(E0);
   std::printf("  %s %s: %d steps, %d KSP iterations, energy drift %.2e, range [%.6g, %.6g] from [%g, %g]\n",
-              r.s.heat.integrator.c_str(), r.s.heat.transfer.c_str(), steps, its, drift, r1[0], r1[1], r0[0], r0[1]);
+              heatIntegratorName(r.s.heat.integrator), heatTransferName(r.s.heat.transfer), steps, its, drift, r1[0], r1[1], r0[0], r0[1]);
   EXPECT_LT(drift, energyTolerance > 0 ? energyTolerance : steps * 1e-10);
   EXPECT_GE(r1[0], r0[0] - rangeSlack * (r0[1] - r0[0]));
   EXPECT_LE(r1[1], r0[1] + rangeSlack * (r0[1] - r0[0]));
 }
 
-const std::vector<std::string> kIntegrators = {"backward_euler", "bdf2", "crank_nicolson"};
+const std::vector<HeatIntegrator> kIntegrators = {HeatIntegrator::BackwardEuler, HeatIntegrator::BDF2, HeatIntegrator::CrankNicolson};
 
 }  // namespace
 
 TEST(HeatHardCases, TimeStepMillionTimesExplicitLimit) {
   for (const auto& integrator : kIntegrators)
-    for (const char* transfer : {"flip", "pic"}) {
+    for (HeatTransfer transfer : {HeatTransfer::Flip, HeatTransfer::Pic}) {
       Scene s = scene(2, {0, 0}, {1, 1}, 1.0 / 32, 2, {{1000, 800, 5.0}});
       s.heat.integrator = integrator;
       s.heat.transfer = transfer;
@@ -99,15 +99,15 @@ TEST(HeatHardCases, TimeStepMillionTimesExplicitLimit) {
       // Crank-Nicolson is not L-stable: at this dt its stiff modes flip sign each step (bounded,
       // but outside any maximum principle). Its right-hand side is dominated by H theta^n / 2, so
       // rtol * ||b|| bounds the energy only to ~rtol * dt ||H theta|| / E: 1e-7 here.
-      const bool cn = integrator == "crank_nicolson";
+      const bool cn = integrator == HeatIntegrator::CrankNicolson;
       const double E0 = r.energy();
       robust(r, 1e6 * limit, 5, cn ? 1.0 : 0.5, cn ? 1e-7 : 5e-10);  // FLIP: sub-grid memory of the jump
       EXPECT_LT(std::abs(r.energy() - E0) / E0, cn ? 1e-7 : 5e-10);
       // L-stable integrators with PIC land on the mean. (FLIP keeps each particle's sub-grid
       // deviation from the start for ever, by design; the grid field is flat.)
-      if (!cn && std::string(transfer) == "pic") {
+      if (!cn && transfer == HeatTransfer::Pic) {
         const auto range = r.range();
-        EXPECT_LT(range[1] - range[0], 1e-3 * 200) << integrator;
+        EXPECT_LT(range[1] - range[0], 1e-3 * 200) << heatIntegratorName(integrator);
       }
     }
 }
@@ -119,7 +119,7 @@ TEST(HeatHardCases, ConductivityContrastMillion) {
     HeatRun<2> r(PETSC_COMM_WORLD, s);
     block<2>(r, [](const Vec<2>& x) { return x[0] + x[1] < 1.0 ? 0 : 1; });
     r.start();
-    robust(r, 1000 * 800 * s.dx * s.dx / (4 * 1e-3), 10, integrator == "crank_nicolson" ? 1.0 : 0.25);
+    robust(r, 1000 * 800 * s.dx * s.dx / (4 * 1e-3), 10, integrator == HeatIntegrator::CrankNicolson ? 1.0 : 0.25);
   }
 }
 
@@ -133,7 +133,7 @@ TEST(HeatHardCases, NodeWithTinyThermalMass) {
     // a mass 1e-12 of the others'.
     addParticle<2>(r.comm, r.body, s, Vec<2>(0.75 + 1.2 * s.dx, 0.5), std::pow(s.dx / 2, 2), 0, 800.0, 1e-12);
     r.start();
-    robust(r, 100.0, 10, integrator == "crank_nicolson" ? 1.0 : 0.25);
+    robust(r, 100.0, 10, integrator == HeatIntegrator::CrankNicolson ? 1.0 : 0.25);
     double minM = 1e300, maxM = 0;
     for (const auto& u : r.heat->unknowns()) {
       minM = std::min(minM, u.thermalMass);

@@ -21,7 +21,7 @@ void fill(HeatRun<D>& r, double dx = 1.0 / 16) {
 }
 
 template <int D>
-Scene boxScene(const std::string& integrator, const std::string& transfer, int order = 2, double dx = 1.0 / 16) {
+Scene boxScene(HeatIntegrator integrator, HeatTransfer transfer, int order = 2, double dx = 1.0 / 16) {
   Scene s = scene(D, Vector(D, 0.0), Vector(D, 1.0), dx, order, {{1000, 800, 2.0}, {2500, 500, 20.0}});
   s.heat.integrator = integrator;
   s.heat.transfer = transfer;
@@ -44,7 +44,7 @@ double variance(HeatRun<D>& r) {
 }
 
 template <int D>
-void conservation(const std::string& integrator, const std::string& transfer, int order, int heatOrder = 0) {
+void conservation(HeatIntegrator integrator, HeatTransfer transfer, int order, int heatOrder = 0) {
   Scene s = boxScene<D>(integrator, transfer, order);
   if (heatOrder) s.heat.kernel = static_cast<KernelOrder>(heatOrder);
   HeatRun<D> r(PETSC_COMM_WORLD, s);
@@ -55,9 +55,9 @@ void conservation(const std::string& integrator, const std::string& transfer, in
   for (int n = 0; n < 100; ++n) r.step(dt, n, n == 0);
   const double drift = std::abs(r.energy() - E0) / E0;
   std::printf("%dD %s %s order %d: relative energy drift after 100 steps %.2e, variance %.3g -> %.3g\n", D,
-              integrator.c_str(), transfer.c_str(), order, drift, v0, variance(r));
+              heatIntegratorName(integrator), heatTransferName(transfer), order, drift, v0, variance(r));
   // One solver tolerance (1e-10 relative) per step at most.
-  EXPECT_LT(drift, 100 * 1e-10) << integrator << " " << transfer;
+  EXPECT_LT(drift, 100 * 1e-10) << heatIntegratorName(integrator) << " " << heatTransferName(transfer);
   EXPECT_LT(variance(r), 0.5 * v0) << "the temperature did not diffuse";
   const auto range = r.range();
   EXPECT_TRUE(std::isfinite(range[0]) && std::isfinite(range[1]));
@@ -65,26 +65,26 @@ void conservation(const std::string& integrator, const std::string& transfer, in
 
 }  // namespace
 
-TEST(HeatSolve, Conservation2DBackwardEulerFlip) { conservation<2>("backward_euler", "flip", 2); }
-TEST(HeatSolve, Conservation2DBackwardEulerPic) { conservation<2>("backward_euler", "pic", 2); }
-TEST(HeatSolve, Conservation2DBdf2Blend) { conservation<2>("bdf2", "blend", 2); }
-TEST(HeatSolve, Conservation2DCrankNicolsonFlip) { conservation<2>("crank_nicolson", "flip", 2); }
-TEST(HeatSolve, Conservation2DCubicBdf2) { conservation<2>("bdf2", "flip", 3); }
-TEST(HeatSolve, Conservation2DLinear) { conservation<2>("backward_euler", "flip", 1); }
-TEST(HeatSolve, Conservation3DBackwardEuler) { conservation<3>("backward_euler", "flip", 2); }
-TEST(HeatSolve, Conservation3DBdf2) { conservation<3>("bdf2", "flip", 2); }
+TEST(HeatSolve, Conservation2DBackwardEulerFlip) { conservation<2>(HeatIntegrator::BackwardEuler, HeatTransfer::Flip, 2); }
+TEST(HeatSolve, Conservation2DBackwardEulerPic) { conservation<2>(HeatIntegrator::BackwardEuler, HeatTransfer::Pic, 2); }
+TEST(HeatSolve, Conservation2DBdf2Blend) { conservation<2>(HeatIntegrator::BDF2, HeatTransfer::Blend, 2); }
+TEST(HeatSolve, Conservation2DCrankNicolsonFlip) { conservation<2>(HeatIntegrator::CrankNicolson, HeatTransfer::Flip, 2); }
+TEST(HeatSolve, Conservation2DCubicBdf2) { conservation<2>(HeatIntegrator::BDF2, HeatTransfer::Flip, 3); }
+TEST(HeatSolve, Conservation2DLinear) { conservation<2>(HeatIntegrator::BackwardEuler, HeatTransfer::Flip, 1); }
+TEST(HeatSolve, Conservation3DBackwardEuler) { conservation<3>(HeatIntegrator::BackwardEuler, HeatTransfer::Flip, 2); }
+TEST(HeatSolve, Conservation3DBdf2) { conservation<3>(HeatIntegrator::BDF2, HeatTransfer::Flip, 2); }
 // Affine: energy does not depend on the gradients (sum_i N_i (x_i - x_p) = 0); blend 0.7 makes
 // the affine P2G run every step. Linear heat under the quadratic grid, and quadratic heat.
-TEST(HeatSolve, Conservation2DAffineLinearHeat) { conservation<2>("backward_euler", "affine", 2, 1); }
-TEST(HeatSolve, Conservation2DAffineQuadratic) { conservation<2>("bdf2", "affine", 2); }
-TEST(HeatSolve, Conservation3DAffineLinearHeat) { conservation<3>("crank_nicolson", "affine", 2, 1); }
+TEST(HeatSolve, Conservation2DAffineLinearHeat) { conservation<2>(HeatIntegrator::BackwardEuler, HeatTransfer::Affine, 2, 1); }
+TEST(HeatSolve, Conservation2DAffineQuadratic) { conservation<2>(HeatIntegrator::BDF2, HeatTransfer::Affine, 2); }
+TEST(HeatSolve, Conservation3DAffineLinearHeat) { conservation<3>(HeatIntegrator::CrankNicolson, HeatTransfer::Affine, 2, 1); }
 
 // The MATSHELL and the assembled matrix are the same operator and give the same temperatures.
 TEST(HeatSolve, MatrixFreeMatchesAssembled) {
-  for (const char* integrator : {"backward_euler", "crank_nicolson", "bdf2"}) {
-    HeatRun<2> a(PETSC_COMM_WORLD, boxScene<2>(integrator, "flip"));
-    Scene sf = boxScene<2>(integrator, "flip");
-    sf.heat.operator_type = "matrix_free";
+  for (HeatIntegrator integrator : {HeatIntegrator::BackwardEuler, HeatIntegrator::CrankNicolson, HeatIntegrator::BDF2}) {
+    HeatRun<2> a(PETSC_COMM_WORLD, boxScene<2>(integrator, HeatTransfer::Flip));
+    Scene sf = boxScene<2>(integrator, HeatTransfer::Flip);
+    sf.heat.operator_type = HeatOperator::MatrixFree;
     HeatRun<2> f(PETSC_COMM_WORLD, sf);
     fill(a);
     fill(f);
@@ -124,7 +124,7 @@ TEST(HeatSolve, MatrixFreeMatchesAssembled) {
     }
     double worst = 0;
     for (std::size_t p = 0; p < a.size(); ++p) worst = std::max(worst, std::abs(a.theta()[p] - f.theta()[p]));
-    EXPECT_LT(worst, 1e-8) << integrator;
+    EXPECT_LT(worst, 1e-8) << heatIntegratorName(integrator);
   }
 }
 
@@ -132,8 +132,8 @@ TEST(HeatSolve, MatrixFreeMatchesAssembled) {
 // (PIC: both re-project the particles each step. With FLIP a static grid keeps its nodal state,
 // so the two differ by design.)
 TEST(HeatSolve, StaticGeometryReusesOperator) {
-  HeatRun<2> a(PETSC_COMM_WORLD, boxScene<2>("backward_euler", "pic"));
-  HeatRun<2> b(PETSC_COMM_WORLD, boxScene<2>("backward_euler", "pic"));
+  HeatRun<2> a(PETSC_COMM_WORLD, boxScene<2>(HeatIntegrator::BackwardEuler, HeatTransfer::Pic));
+  HeatRun<2> b(PETSC_COMM_WORLD, boxScene<2>(HeatIntegrator::BackwardEuler, HeatTransfer::Pic));
   fill(a);
   fill(b);
   a.start();
@@ -154,7 +154,7 @@ TEST(HeatSolve, StaticGeometryReusesOperator) {
 
 // Sources and wall fluxes: with backward Euler the energy grows by exactly dt * power per step.
 TEST(HeatSolve, SourceAndFluxEnergyBalance) {
-  Scene s = boxScene<2>("backward_euler", "flip");
+  Scene s = boxScene<2>(HeatIntegrator::BackwardEuler, HeatTransfer::Flip);
   s.heat.sources.push_back({{0.3, 0.3}, {0.5, 0.6}, 2e5});
   s.walls[0].heat_flux = 1e4;  // x lower, W/m^2 into the body
   s.walls[3].heat_flux = -3e3;  // y upper, out of the body
@@ -188,7 +188,7 @@ TEST(HeatSolve, SourceAndFluxEnergyBalance) {
 
 // Particles in a heat.fixed box stay at their temperature and heat their neighbours.
 TEST(HeatSolve, FixedTemperatureRegion) {
-  Scene s = boxScene<2>("backward_euler", "flip");
+  Scene s = boxScene<2>(HeatIntegrator::BackwardEuler, HeatTransfer::Flip);
   s.heat.fixed.push_back({{0.25, 0.25}, {0.4, 0.75}, 5.0});
   HeatRun<2> r(PETSC_COMM_WORLD, s);
   addBox<2>(r.comm, r.body, r.s, Vec<2>(0.25, 0.25), Vec<2>(0.75, 0.75), 2, [](const Vec<2>&) { return 0; },
@@ -209,7 +209,7 @@ TEST(HeatSolve, FixedTemperatureRegion) {
 TEST(HeatSolve, FailureDiagnostic) {
   PetscOptionsSetValue(nullptr, "-heat_ksp_max_it", "2");
   PetscOptionsSetValue(nullptr, "-heat_ksp_rtol", "1e-14");
-  HeatRun<2> r(PETSC_COMM_WORLD, boxScene<2>("backward_euler", "flip"));
+  HeatRun<2> r(PETSC_COMM_WORLD, boxScene<2>(HeatIntegrator::BackwardEuler, HeatTransfer::Flip));
   fill(r);
   r.start();
   PetscOptionsClearValue(nullptr, "-heat_ksp_max_it");
@@ -227,7 +227,7 @@ TEST(HeatSolve, FailureDiagnostic) {
 
 // Each options file in configs/petsc selects its solver and gives the default's temperatures.
 TEST(HeatSolve, OptionsFiles) {
-  HeatRun<3> ref(PETSC_COMM_WORLD, boxScene<3>("backward_euler", "flip", 2, 1.0 / 16));
+  HeatRun<3> ref(PETSC_COMM_WORLD, boxScene<3>(HeatIntegrator::BackwardEuler, HeatTransfer::Flip, 2, 1.0 / 16));
   fill(ref);
   ref.start();
   const double dt = 100 * explicitLimit(2500, 500, 20, ref.s.dx, 3);
@@ -235,7 +235,7 @@ TEST(HeatSolve, OptionsFiles) {
   for (const char* name : {"jacobi", "gamg", "hypre"}) {
     const std::string path = std::string(CALDERA_SOURCE_DIR) + "/configs/petsc/heat-" + name + ".opts";
     ASSERT_EQ(PetscOptionsInsertFile(PETSC_COMM_WORLD, nullptr, path.c_str(), PETSC_TRUE), 0) << path;
-    HeatRun<3> r(PETSC_COMM_WORLD, boxScene<3>("backward_euler", "flip", 2, 1.0 / 16));
+    HeatRun<3> r(PETSC_COMM_WORLD, boxScene<3>(HeatIntegrator::BackwardEuler, HeatTransfer::Flip, 2, 1.0 / 16));
     fill(r);
     r.start();
     PetscOptionsClear(nullptr);
@@ -263,7 +263,9 @@ TEST(HeatSolve, MovingBodyConservesEnergy) {
   for (const char* integrator : {"backward_euler", "bdf2", "crank_nicolson", "affine"}) {
     // ("affine": backward Euler with the affine transfer and linear heat under the quadratic grid.)
     const bool affine = std::string(integrator) == "affine";
-    Scene s = boxScene<2>(affine ? "backward_euler" : integrator, affine ? "affine" : "flip");
+    const auto i = std::find(heatIntegratorNames().begin(), heatIntegratorNames().end(), integrator);
+    Scene s = affine ? boxScene<2>(HeatIntegrator::BackwardEuler, HeatTransfer::Affine)
+                     : boxScene<2>(static_cast<HeatIntegrator>(i - heatIntegratorNames().begin()), HeatTransfer::Flip);
     if (affine) s.heat.kernel = KernelOrder::Linear;
     HeatRun<2> r(PETSC_COMM_WORLD, s);
     fill(r);
@@ -289,7 +291,7 @@ namespace caldera {
 // more ranks. After it every particle is inside, sum m c theta is unchanged to round-off, and a
 // particle far from every clipped one is untouched (the energy went to the neighbourhood first).
 TEST(HeatSolve, LimiterKeepsRangeAndEnergy) {
-  HeatRun<2> r(PETSC_COMM_WORLD, boxScene<2>("backward_euler", "flip"));
+  HeatRun<2> r(PETSC_COMM_WORLD, boxScene<2>(HeatIntegrator::BackwardEuler, HeatTransfer::Flip));
   addBox<2>(r.comm, r.body, r.s, Vec<2>::Constant(0.25), Vec<2>::Constant(0.75), 2, [](const Vec<2>& x) { return x[1] < 0.5 ? 0 : 1; },
             [](const Vec<2>& x) {
               const double t = 400 + 90 * std::sin(13 * x[0]) * std::cos(11 * x[1]);

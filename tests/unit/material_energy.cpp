@@ -149,11 +149,11 @@ TEST(MaterialEnergy, WaveSpeedFromCurrentState) {
 }
 
 TEST(MaterialEnergy, ModelNames) {
-  EXPECT_EQ(parseModel("unilateral_quartic"), Model::UnilateralQuartic);
-  EXPECT_EQ(parseModel("fixed_corotated"), Model::FixedCorotated);
-  for (Model m : kAll) EXPECT_EQ(parseModel(modelName(m)), m);
+  EXPECT_EQ(parseHenckyModel("unilateral_quartic"), Model::UnilateralQuartic);
+  EXPECT_STREQ(modelName(Model::FixedCorotated), "fixed_corotated");
+  for (Model m : kHencky) EXPECT_EQ(parseHenckyModel(modelName(m)), m);
   try {
-    parseModel("sand");
+    parseHenckyModel("sand");
     FAIL() << "no throw";
   } catch (const InputError& err) {
     EXPECT_NE(std::string(err.what()).find("stvk_hencky, quartic, unilateral_quartic"), std::string::npos);

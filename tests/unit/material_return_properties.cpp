@@ -146,7 +146,8 @@ void checkDeformation(const Draw& d, const Vec<D>& fhat, std::mt19937_64& rng, T
 
 template <int D>
 void randomStates(Model m, long states) {
-  std::mt19937_64 rng(20261216 + 10 * D + int(m));
+  const int hencky = int(m) - int(Model::StvkHencky);  // 0, 1, 2: the seeds these states were checked with
+  std::mt19937_64 rng(20261216 + 10 * D + hencky);
   Tally principal, deformation;
   for (long k = 0; k < states; ++k) {
     const Draw d = randomMaterial(rng, m);

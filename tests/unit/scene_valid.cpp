@@ -48,7 +48,7 @@ TEST(SceneValid, MinimalSceneGetsEveryDefault) {
   EXPECT_EQ(s.materials[0].line, 6);
   ASSERT_EQ(s.bodies.size(), 1u);
   const BodySpec& b = s.bodies[0];
-  EXPECT_EQ(b.shape, "box");
+  EXPECT_EQ(b.shape, Shape::Box);
   EXPECT_EQ(b.material_index, 0);
   EXPECT_EQ(b.particles_per_cell, 4);
   EXPECT_FALSE(b.jitter);
@@ -61,15 +61,15 @@ TEST(SceneValid, MinimalSceneGetsEveryDefault) {
     EXPECT_FALSE(w.heat_flux);
   }
   EXPECT_EQ(s.boundary_cells, 3);  // the quadratic kernel's support
-  EXPECT_EQ(s.heat.integrator, "backward_euler");
-  EXPECT_EQ(s.heat.transfer, "affine");
+  EXPECT_EQ(s.heat.integrator, HeatIntegrator::BackwardEuler);
+  EXPECT_EQ(s.heat.transfer, HeatTransfer::Affine);
   EXPECT_EQ(s.heat.kernel, KernelOrder::Linear);
-  EXPECT_EQ(s.heat.operator_type, "assembled");
+  EXPECT_EQ(s.heat.operator_type, HeatOperator::Assembled);
   EXPECT_EQ(s.heat.every, 0);  // not given: the Simulation uses kDefaultHeatEvery
   EXPECT_EQ(s.output_directory, "output");
   EXPECT_TRUE(s.write_output);
   EXPECT_EQ(s.checkpoint_every_frames, 0);
-  EXPECT_EQ(s.partitioner, "sfc");
+  EXPECT_EQ(s.partitioner, Partitioner::Sfc);
   EXPECT_DOUBLE_EQ(s.rebalance_threshold, 1.1);
   EXPECT_EQ(s.seed, 1u);
 }
@@ -180,10 +180,10 @@ TEST(SceneValid, EveryEffectAndSection) {
   EXPECT_EQ(s.walls[0].temperature, 400.0);
   EXPECT_FALSE(s.walls[0].heat_flux) << "a wall's own heat condition replaces the default's";
   EXPECT_EQ(s.walls[1].heat_flux, 10.0);
-  EXPECT_EQ(s.heat.integrator, "bdf2");
-  EXPECT_EQ(s.heat.transfer, "blend");
+  EXPECT_EQ(s.heat.integrator, HeatIntegrator::BDF2);
+  EXPECT_EQ(s.heat.transfer, HeatTransfer::Blend);
   EXPECT_EQ(s.heat.flip_blend, 0.9);
-  EXPECT_EQ(s.heat.operator_type, "matrix_free");
+  EXPECT_EQ(s.heat.operator_type, HeatOperator::MatrixFree);
   EXPECT_EQ(s.heat.dt, 0.01);
   ASSERT_EQ(s.heat.sources.size(), 1u);
   EXPECT_EQ(s.heat.sources[0].power_density, 1e3);
@@ -192,7 +192,7 @@ TEST(SceneValid, EveryEffectAndSection) {
   EXPECT_EQ(s.output_directory, "out");
   EXPECT_FALSE(s.write_output);
   EXPECT_EQ(s.checkpoint_every_frames, 5);
-  EXPECT_EQ(s.partitioner, "metis");
+  EXPECT_EQ(s.partitioner, Partitioner::Metis);
   EXPECT_EQ(s.seed, 7u);
 }
 
@@ -237,7 +237,7 @@ materials: [{name: rod, density: 1, specific_heat: 2, conductivity: 3}]
 bodies: [{shape: box, lower: [0, 0], upper: [1, 0.2], material: rod, temperature: 0}]
 )",
                              "h.yaml");
-  EXPECT_EQ(s.materials[0].model, "");
+  EXPECT_FALSE(s.materials[0].model);
   EXPECT_NE(describe(s).find("rod: no mechanical model"), std::string::npos) << describe(s);
   const std::vector<Material> m = resolveMaterials(s);
   ASSERT_EQ(m.size(), 1u);
