@@ -132,12 +132,15 @@ void checkDeformation(const Draw& d, const Vec<D>& fhat, std::mt19937_64& rng, T
     ok &= (F - s.U * up.fhat.asDiagonal() * s.V.transpose()).norm() <= 1e-14 * up.fhat.sum();
   }
   // Projecting again changes nothing, where the new F is well enough conditioned for its SVD to
-  // see the projected state again (the tip, f̂ = 1, always is).
-  if (up.fhat.maxCoeff() <= 1e3 * up.fhat.minCoeff()) {
+  // see the projected state again (the tip, f̂ = 1, always is). The SVD recovers f̂ to about
+  // eps·cond(F), so a state on the surface may move by that much again.
+  const double cond = up.fhat.maxCoeff() / up.fhat.minCoeff();
+  if (cond <= 1e3) {
     Mat<D> G = F;
     const PlasticUpdate<D> again = projectDeformation<D>(d.e, d.dp, G);
-    ok &= (G - F).norm() <= 1e-12 * F.norm();
-    ok &= again.kind == ReturnCase::Elastic || (again.fhat - up.fhat).norm() <= 1e-12 * up.fhat.norm();
+    const double tol = 1e-14 * std::max(cond, 100.0);
+    ok &= (G - F).norm() <= tol * F.norm();
+    ok &= again.kind == ReturnCase::Elastic || (again.fhat - up.fhat).norm() <= tol * up.fhat.norm();
   }
   if (!ok && tally.failures++ < 10)
     ADD_FAILURE() << "deformation: " << caseName(up.kind) << " sigma=" << s.sigma.transpose() << "\n  "
