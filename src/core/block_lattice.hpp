@@ -44,6 +44,17 @@ struct BlockLattice {
       for (int a = 0; a < D; ++a) b[a] |= static_cast<int>((k >> (bit * D + a)) & 1) << bit;
     return b;
   }
+  // Calls f(key) for each block sharing a face with block k (none below coordinate 0).
+  template <class F>
+  static void forEachFaceNeighbour(BlockKey k, F f) {
+    const IVec<D> c = coords(k);
+    for (int a = 0; a < D; ++a)
+      for (int s : {-1, 1}) {
+        IVec<D> n = c;
+        n[a] += s;
+        if (n[a] >= 0) f(key(n));
+      }
+  }
   bool inside(const IVec<D>& b) const { return (b.array() >= 0).all() && (b.array() < blocks.array()).all(); }
 
   // Node coordinates of local node `n` (0 .. B^D-1, x fastest) of block b.

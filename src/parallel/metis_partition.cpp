@@ -20,15 +20,10 @@ void blockGraph(const std::vector<std::pair<BlockKey, double>>& blocks, std::vec
   xadj.assign(1, 0);
   adjncy.clear();
   for (const auto& b : blocks) {
-    const IVec<D> c = BlockLattice<D>::coords(b.first);
-    for (int a = 0; a < D; ++a)
-      for (int s : {-1, 1}) {
-        IVec<D> n = c;
-        n[a] += s;
-        if (n[a] < 0) continue;
-        auto it = index.find(BlockLattice<D>::key(n));
-        if (it != index.end()) adjncy.push_back(it->second);
-      }
+    BlockLattice<D>::forEachFaceNeighbour(b.first, [&](BlockKey k) {
+      auto it = index.find(k);
+      if (it != index.end()) adjncy.push_back(it->second);
+    });
     xadj.push_back(static_cast<idx_t>(adjncy.size()));
   }
 }

@@ -118,18 +118,11 @@ PartitionQuality partitionQuality(MPI_Comm comm, const std::vector<std::pair<Blo
     for (std::size_t i = 0; i < keys.size(); ++i) owned[static_cast<BlockKey>(keys[i])] += countsIn.at(from)[i];
   // 2. Ask the owners of the face neighbours which are active: each cut face is found from both sides.
   std::map<int, std::vector<long long>> asked;
-  for (const auto& b : owned) {
-    const IVec<D> c = BlockLattice<D>::coords(b.first);
-    for (int a = 0; a < D; ++a)
-      for (int s : {-1, 1}) {
-        IVec<D> n = c;
-        n[a] += s;
-        if (n[a] < 0) continue;
-        const BlockKey k = BlockLattice<D>::key(n);
-        const int o = partition.owner(k);
-        if (o != rank) asked[o].push_back(static_cast<long long>(k));
-      }
-  }
+  for (const auto& b : owned)
+    BlockLattice<D>::forEachFaceNeighbour(b.first, [&](BlockKey k) {
+      const int o = partition.owner(k);
+      if (o != rank) asked[o].push_back(static_cast<long long>(k));
+    });
   double sums[3] = {0, 0, static_cast<double>(owned.size())};  // cut faces (twice), cost, blocks
   for (const auto& [from, keys] : sparseExchange(comm, asked, 7303))
     for (long long k : keys) sums[0] += owned.count(static_cast<BlockKey>(k));
