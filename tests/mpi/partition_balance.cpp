@@ -20,6 +20,7 @@
 //     twice. Both runs rebalanced (more than the constructor's METIS call), equally often, and every
 //     particle's position, velocity and mass, sorted by id, is bitwise equal (issue 10: the
 //     decision came from wall-clock times before, so two runs differed).
+#include "../support/comm.hpp"
 #include "core/error.hpp"
 #include "scene/scene.hpp"
 #include "parallel/metis_partition.hpp"
@@ -39,18 +40,9 @@
 #include <vector>
 
 namespace caldera {
+using testing::rankOf;
+using testing::sizeOf;
 namespace {
-
-int rankOf(MPI_Comm comm) {
-  int r;
-  MPI_Comm_rank(comm, &r);
-  return r;
-}
-int sizeOf(MPI_Comm comm) {
-  int s;
-  MPI_Comm_size(comm, &s);
-  return s;
-}
 
 // The shipped sand pile with the test's parallel/output settings; `bodyVelocity` (YAML vector or
 // empty) is inserted into the body.

@@ -20,6 +20,7 @@
 //     velocities to 1e-12 of the speed scale, with the straight run on the checkpoint's rank count.
 //   - DamagedOrForeignCheckpointIsRefused: a truncated checkpoint and one from another scene
 //     make restore() throw InputError on every rank, and the Simulation is left as it was.
+#include "../support/comm.hpp"
 #include "core/error.hpp"
 #include "scene/scene.hpp"
 #include "sim/simulation.hpp"
@@ -37,19 +38,10 @@
 #include <vector>
 
 namespace caldera {
+using testing::rankOf;
+using testing::sizeOf;
 namespace {
 namespace fs = std::filesystem;
-
-int rankOf(MPI_Comm comm) {
-  int r;
-  MPI_Comm_rank(comm, &r);
-  return r;
-}
-int sizeOf(MPI_Comm comm) {
-  int s;
-  MPI_Comm_size(comm, &s);
-  return s;
-}
 
 std::string sandText(const std::string& partitioner, int seed = 1) {
   return "dimension: 2\n"

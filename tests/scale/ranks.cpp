@@ -18,6 +18,7 @@
 //     checkpoint on P ranks and restore on 3, and checkpoint on 3 and restore on P: positions to
 //     1e-12 relative, velocities to 1e-12 of the speed scale (4 m/s), as across 1 and 2 ranks in
 //     tests/mpi/restart.cpp.
+#include "../support/comm.hpp"
 #include "../support/mechanics_scenes.hpp"
 
 #include <gtest/gtest.h>
@@ -35,17 +36,6 @@ namespace caldera {
 using namespace caldera::testing;
 namespace {
 namespace fs = std::filesystem;
-
-int rankOf(MPI_Comm comm) {
-  int r;
-  MPI_Comm_rank(comm, &r);
-  return r;
-}
-int sizeOf(MPI_Comm comm) {
-  int s;
-  MPI_Comm_size(comm, &s);
-  return s;
-}
 
 // A barrier that sleeps while it waits.
 void idleBarrier(MPI_Comm comm) {
