@@ -2,6 +2,7 @@
 //   - a stiff block sliding on a separating floor with Coulomb friction mu_f decelerates at mu_f g
 //     (slope of a least-squares line through its mean x-velocity, within 3 %), then stays at rest;
 //     on a frictionless floor it keeps its speed;
+//   - its stopping distance is the same (within 1 %) at 1, 1/4 and 1/16 of the stable step;
 //   - a sticky floor stops it (the block only rocks in place);
 //   - a separating floor lets a body launched upward leave at its speed and takes no momentum;
 //     slip and sticky floors take momentum from it (they act on the nodes of the wall layer);
@@ -16,6 +17,8 @@
 
 #include <gtest/gtest.h>
 #include <petscsys.h>
+
+#include <vector>
 
 namespace caldera {
 using namespace caldera::testing;
@@ -104,6 +107,27 @@ TEST(Walls, CoulombFrictionDeceleratesAtMuG) {
     EXPECT_GE(end.ymin, kPlane) << "sank into the floor";
     EXPECT_EQ(sim.particlesEscaped(), 0u);
   }
+}
+
+// The floor's friction impulse per step is mu |v_n| with v_n ~ g dt on its nodes, so it scales with
+// the step: the stopping distance must not depend on how many steps the slide takes (CFL 0.4 down to
+// 0.025, 16x the steps). The column collapse's run-out does depend on dt (docs/sand.md,
+// "Validation"); this pins that the wall condition is not why.
+TEST(Walls, CoulombStoppingDistanceDoesNotDependOnTheTimeStep) {
+  const double muf = 0.4, law = 0.5 / (muf * kG);  // v0^2 / (2 mu g), v0 = 1 m/s
+  std::vector<double> distance;
+  for (double fraction : {1.0, 0.25, 0.0625}) {
+    Simulation<2> sim(PETSC_COMM_SELF, blockScene("{type: separating, friction: 0.4}", true, kSlider));
+    const double x0 = mean(sim).x[0], dt = fraction * sim.stableTimeStep();
+    for (double t = 0; t < 1.0 / (muf * kG) + 0.1; t += dt) sim.step(dt);
+    const Mean end = mean(sim);
+    distance.push_back(end.x[0] - x0);
+    std::printf("dt = %.4f x the stable step: stopping distance %.5f m (v0^2/(2 mu g) = %.5f), final vx %.2e\n",
+                fraction, distance.back(), law, end.v[0]);
+    EXPECT_LT(std::abs(end.v[0]), 0.02) << "still sliding after the stopping time";
+    EXPECT_NEAR(distance.back(), law, 0.05 * law);
+  }
+  for (double d : distance) EXPECT_NEAR(d, distance[0], 0.01 * distance[0]) << "the stopping distance depends on dt";
 }
 
 TEST(Walls, FrictionlessFloorKeepsSpeed) {
