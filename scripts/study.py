@@ -49,7 +49,8 @@ import yaml
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 DEFAULT_STUDIES = ["scripts/studies/heat.yaml", "scripts/studies/heat-rotated.yaml", "scripts/studies/sand.yaml",
                    "scripts/studies/sand-aspect.yaml", "scripts/studies/sand-aspect-3d.yaml",
-                   "scripts/studies/sand-stiffness.yaml", "scripts/studies/sand-setup.yaml"]
+                   "scripts/studies/sand-stiffness.yaml", "scripts/studies/sand-setup.yaml",
+                   "scripts/studies/sand-dt.yaml"]
 MPI_ENV = {"OMPI_ALLOW_RUN_AS_ROOT": "1", "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM": "1",
            "OMPI_MCA_rmaps_base_oversubscribe": "1", "OMP_NUM_THREADS": "1"}
 RUNNER_KEYS = ("ppc", "steps", "petsc", "H0", "cells")  # read by the runner, not scene keys

@@ -34,3 +34,9 @@ sweeps:
   - name: mu(I), glass beads (Jop et al. 2006)
     cases:
       - {H0: 0.1, time.end: 0.5, domain.upper: [0.4, 0.15, 0.4]}
+guidance: >
+  Reading the 3D mu(I) case (docs/sand.md, "3D results"). At a = 1 and 10 cells across R0 mu(I)
+  runs out 0.80 R0 (film-free; 0.65 of Lube et al. 2004's 1.24) with H_inf 0.63 R0 (0.71 of the
+  law), against 0.60 and 0.81 for the compression cone with the same frictionless symmetry planes:
+  further and lower, as in 2D, because mu_s = 0.38 is below the cone's friction. det F >= 0.9992;
+  at rest at the end. Coarse: the 3D run-outs are short at this resolution for every model.

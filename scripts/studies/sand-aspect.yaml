@@ -51,12 +51,14 @@ guidance: >
   Reading the 2D validation (docs/sand.md, "Validation"). One set-up for every a; the laws compare
   to the film-free front and the surface top (bold in the table). Rate-independent (phi = 30 deg,
   plane-strain match, mu = sin(phi) = 0.5 in simple shear): within 15 % of both laws only at a = 1;
-  short at a = 0.5 (the deposit stops at its friction angle), long from a = 2 on with flat deposits.
-  mu(I) with Jop et al.'s glass beads (mu_s = 0.38 < 0.5, mu_2 = 0.64): closer at a = 0.5 (0.83),
-  further off from a = 1 on (1.38 to 2.08 of the law, H_inf 0.77 to 0.48): the collapse runs at
-  small I, where mu stays near mu_s, so the lower static friction dominates. The numbers depend on
-  the time step (sand-stiffness, sand-setup: more steps, shorter run-outs), on the floor friction
-  and on the resolution; at a = 8 the particles bunch (packing 1.29). Not a calibrated model: no
-  parameter was fitted to the laws. The wall-time ratios below compare runs made at different
-  machine loads; side by side (a = 1, alternating, two runs each, one rank) mu(I) costs 1.21x the
-  rate-independent run (4.43e6 against 5.34e6 particle-steps/s; plasticity stage 8.2 s against 5.7 s).
+  short at a = 0.5 (the deposit stops at its friction angle), long from a = 2 on with flat
+  deposits. mu(I) with Jop et al.'s glass beads (mu_s = 0.38 < 0.5, mu_2 = 0.64): closer at a = 0.5
+  (0.83), further off from a = 1 on (1.38 to 2.08 of the law, H_inf 0.77 to 0.48): the collapse
+  runs at small I, where mu stays near mu_s, so the lower static friction dominates. The numbers
+  depend on the time step (sand-dt: the APIC transfer loses part of the velocity field every step,
+  so more steps give shorter run-outs, with no limit at a fixed dx; these are at CFL 0.5), on the
+  floor friction and on the resolution; at a = 8 the particles bunch (packing 1.29). Not a
+  calibrated model: no parameter was fitted to the laws. The wall-time ratios below compare runs
+  made at different machine loads; side by side (a = 1, alternating, two runs each, one rank) mu(I)
+  costs 1.21x the rate-independent run (4.43e6 against 5.34e6 particle-steps/s; plasticity stage
+  8.2 s against 5.7 s).

@@ -16,8 +16,9 @@ analysis:
   L0: 0.1
   H0: 0.2
   geometry: plane
-  reference:
+  reference:  # the baseline at the smallest step (time.end null: not the frictionless floor's 0.4 s case)
     time.cfl: 0.05
+    time.end: null
 base:
   dimension: 2
   domain:
@@ -92,3 +93,15 @@ sweeps:
   set: {domain.dx: 0.005, domain.upper: [0.9, 0.25]}
   product:
     time.cfl: [0.9, 0.5, 0.2]
+guidance: >
+  Reading the time-step study (docs/sand.md, "Validation", "The time step"). The "vs reference"
+  column is the change from the baseline at CFL 0.05, not an error: no case here is converged. The
+  baseline's 99.5 % run-out falls 2.85, 2.55, 2.14, 1.79, 1.47 from CFL 0.9 to 0.05, with no
+  plateau. A sticky floor (2.31 to 1.52), a one-row wall layer (3.48 to 2.07), the cubic kernel
+  (2.56 to 1.52) and 3x3 particles per cell (2.93 to 1.79) fall as steeply: neither the floor's
+  friction nor the wall layer carries the dependence. A frictionless floor (the front at 0.4 s:
+  4.50 to 3.87) falls 3x less: the basal shear layer is where most is lost. The momentum transfer
+  carries it: APIC loses the non-affine part of the velocity at every step (measured with a local
+  patch: PIC 0.52 to 0.07; 99 % FLIP 3.17 at CFL 0.9, 3.09 at 0.2). At 5 mm the same CFL range
+  (0.9 to 0.2) costs 14 % of the run-out (3.71 to 3.20) against 25 % at 10 mm: the loss per unit
+  time scales as dx^2/dt, so at a fixed CFL number it vanishes as the grid is refined.
