@@ -1,10 +1,10 @@
 # sand-aspect-3d with the mu(I) friction of the 2D sweep (Jop et al. 2006 glass beads) instead of the
-# rate-independent cone, at a = 1.
+# rate-independent cone, at a = 0.5 and 1.
 #   scripts/study.py run scripts/studies/sand-aspect-3d-mu-of-I.yaml [--ranks N] [--out DIR]
 name: sand-aspect-3d-mu-of-I
 kind: sand_collapse
 description: >
-  The a = 1 case of sand-aspect-3d (a quarter of a cylinder R0 = H0 = 0.1 m in the corner of the
+  The a = 0.5 and 1 cases of sand-aspect-3d (a quarter of a cylinder R0 = 0.1 m, H0 = a R0, in the corner of the
   frictionless symmetry planes x_lower and z_lower, floor Coulomb 0.5, StVK-Hencky E = 10 MPa,
   nu = 0.3, rho = 1600 kg/m^3, dx = 10 mm, 2x2x2 particles per cell, CFL 0.5) with mu(I):
   mu_s = 0.382, mu_2 = 0.643, I_0 = 0.279, d = 0.53 mm, rho_s = 2450 kg/m^3 (Jop, Forterre &
@@ -33,10 +33,13 @@ defaults: {domain.dx: 0.01, ppc: 2, boundaries.x_lower.friction: 0.0, boundaries
 sweeps:
   - name: mu(I), glass beads (Jop et al. 2006)
     cases:
+      - {H0: 0.05, time.end: 0.6, domain.upper: [0.3, 0.1, 0.3]}
       - {H0: 0.1, time.end: 0.5, domain.upper: [0.4, 0.15, 0.4]}
 guidance: >
-  Reading the 3D mu(I) case (docs/sand.md, "3D results"). At a = 1 and 10 cells across R0 mu(I)
-  runs out 0.80 R0 (film-free; 0.65 of Lube et al. 2004's 1.24) with H_inf 0.63 R0 (0.71 of the
-  law), against 0.60 and 0.81 for the compression cone with the same frictionless symmetry planes:
-  further and lower, as in 2D, because mu_s = 0.38 is below the cone's friction. det F >= 0.9992;
-  at rest at the end. Coarse: the 3D run-outs are short at this resolution for every model.
+  Reading the 3D mu(I) cases (docs/sand.md, "3D results"). At 10 cells across R0 mu(I) runs out
+  0.30 R0 at a = 0.5 and 0.80 R0 at a = 1 (film-free; 0.48 and 0.65 of Lube et al. 2004's 0.62 and
+  1.24) with H_inf 0.48 and 0.63 R0 (0.96 and 0.71 of the law), against 0.20 / 0.60 and 0.50 /
+  0.81 for the compression cone with the same frictionless symmetry planes: further and lower, as
+  in 2D, because mu_s = 0.38 is below the cone's friction. det F >= 0.999; the a = 0.5 deposit
+  still creeps at the end (0.018 m/s at 8.4 sqrt(H0/g)). Coarse: the 3D run-outs are short at this
+  resolution for every model.
