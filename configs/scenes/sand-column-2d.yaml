@@ -4,6 +4,8 @@
 # scripts/studies/sand-aspect.yaml: StVK-Hencky, E = 10 MPa, phi = 30 deg with the plane-strain
 # Mohr-Coulomb match alpha = sin(phi)/sqrt(2), 20 cells across L0. Compare the run-out
 # (L_inf - L0)/L0 with Lube et al. 2005 (1.9 a^(2/3) for a > 1.8) and H_inf/L0 with a^(2/5).
+# The run-out depends on the time step (the transfer loses velocity every step: docs/sand.md, "The
+# time step"): the docs' numbers are for CFL 0.5 and E = 10 MPa, as here; keep both to compare.
 dimension: 2
 domain: {lower: [0, 0], upper: [0.9, 0.25], dx: 0.005}
 kernel: quadratic
