@@ -5,13 +5,14 @@
 name: sand-dt
 kind: sand_collapse
 description: 'The a = 2 column of sand-setup (L0 = 0.1 m, H0 = 0.2 m, StVK-Hencky E = 10 MPa,
-  plane-strain match of phi = 30 deg, slip back wall with the default''s Coulomb 0.5, floor Coulomb
-  0.5, dx = 10 mm, 2x2 particles per cell, quadratic kernel) at CFL 0.9, 0.45, 0.2, 0.1, 0.05 (the
-  time step scales with it: 8.2e-5 s at 0.9), one change at a time: a frictionless floor (the flow
-  reaches the domain end, so these cases stop at 0.4 s and their run-out is the front at 0.4 s), a
-  sticky floor, a one-row wall layer (boundaries.cells 1), the cubic kernel, 3x3 particles per
-  cell, dx = 5 mm. The transfer (APIC here; PIC and an APIC-FLIP blend were measured with a local
-  patch) is what carries the time-step dependence: docs/sand.md.'
+  plane-strain match of phi = 30 deg, slip back wall with the default''s Coulomb 0.5, floor
+  Coulomb 0.5, dx = 10 mm, 2x2 particles per cell, quadratic kernel) at CFL 0.9, 0.45, 0.2, 0.1,
+  0.05 (0.025 for the baseline; the time step scales with it: 8.2e-5 s at 0.9), one change at a
+  time: a frictionless floor (the flow reaches the domain end, so these cases stop at 0.4 s and
+  their run-out is the front at 0.4 s), a sticky floor, a one-row wall layer (boundaries.cells 1),
+  the cubic kernel, 3x3 particles per cell, dx = 5 mm. The transfer (APIC here; PIC and an
+  APIC-FLIP blend were measured with a local patch) is what carries the time-step dependence:
+  docs/sand.md.'
 analysis:
   L0: 0.1
   H0: 0.2
@@ -68,7 +69,7 @@ defaults:
 sweeps:
 - name: floor Coulomb 0.5
   product:
-    time.cfl: [0.9, 0.45, 0.2, 0.1, 0.05]
+    time.cfl: [0.9, 0.45, 0.2, 0.1, 0.05, 0.025]
 - name: frictionless floor (front at 0.4 s)
   set: {boundaries.default.friction: 0.0, time.end: 0.4, time.frames: 8}
   product:
@@ -96,8 +97,8 @@ sweeps:
 guidance: >
   Reading the time-step study (docs/sand.md, "Validation", "The time step"). The "vs reference"
   column is the change from the baseline at CFL 0.05, not an error: no case here is converged. The
-  baseline's 99.5 % run-out falls 2.85, 2.55, 2.14, 1.79, 1.47 from CFL 0.9 to 0.05, with no
-  plateau. A sticky floor (2.31 to 1.52), a one-row wall layer (3.48 to 2.07), the cubic kernel
+  baseline's 99.5 % run-out falls 2.85, 2.55, 2.14, 1.79, 1.47, 1.28 from CFL 0.9 to 0.025: the
+  last halving still takes 0.19, no plateau. A sticky floor (2.31 to 1.52), a one-row wall layer (3.48 to 2.07), the cubic kernel
   (2.56 to 1.52) and 3x3 particles per cell (2.93 to 1.79) fall as steeply: neither the floor's
   friction nor the wall layer carries the dependence. A frictionless floor (the front at 0.4 s:
   4.50 to 3.87) falls 3x less: the basal shear layer is where most is lost. The momentum transfer
