@@ -1,10 +1,10 @@
 # sand-aspect-3d with the mu(I) friction of the 2D sweep (Jop et al. 2006 glass beads) instead of the
-# rate-independent cone, at a = 0.5 and 1.
+# rate-independent cone, at a = 0.5, 1 and 3.
 #   scripts/study.py run scripts/studies/sand-aspect-3d-mu-of-I.yaml [--ranks N] [--out DIR]
 name: sand-aspect-3d-mu-of-I
 kind: sand_collapse
 description: >
-  The a = 0.5 and 1 cases of sand-aspect-3d (a quarter of a cylinder R0 = 0.1 m, H0 = a R0, in the corner of the
+  The a = 0.5, 1 and 3 cases of sand-aspect-3d (a quarter of a cylinder R0 = 0.1 m, H0 = a R0, in the corner of the
   frictionless symmetry planes x_lower and z_lower, floor Coulomb 0.5, StVK-Hencky E = 10 MPa,
   nu = 0.3, rho = 1600 kg/m^3, dx = 10 mm, 2x2x2 particles per cell, CFL 0.5) with mu(I):
   mu_s = 0.382, mu_2 = 0.643, I_0 = 0.279, d = 0.53 mm, rho_s = 2450 kg/m^3 (Jop, Forterre &
@@ -35,6 +35,7 @@ sweeps:
     cases:
       - {H0: 0.05, time.end: 0.6, domain.upper: [0.3, 0.1, 0.3]}
       - {H0: 0.1, time.end: 0.5, domain.upper: [0.4, 0.15, 0.4]}
+      - {H0: 0.3, time.end: 0.8, domain.upper: [0.6, 0.35, 0.6]}
 guidance: >
   Reading the 3D mu(I) cases (docs/sand.md, "3D results"). At 10 cells across R0 mu(I) runs out
   0.30 R0 at a = 0.5 and 0.80 R0 at a = 1 (film-free; 0.48 and 0.65 of Lube et al. 2004's 0.62 and
