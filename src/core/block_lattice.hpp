@@ -29,19 +29,17 @@ struct BlockLattice {
 
   int nodesPerBlock() const { return 1 << (D * log2B); }
 
-  // Morton key: bits of the block coordinates interleaved (21 bits per axis in 3D, 32 in 2D).
+  // Morton key: bits of the block coordinates interleaved (21 bits per axis in 3D, 32 in 2D). The
+  // bits are spread by shifts and masks, not a loop over the 63 bits: distribute() and the grid
+  // reuse check compute a key per particle per step.
   static BlockKey key(const IVec<D>& b) {
     BlockKey k = 0;
-    constexpr int bits = D == 2 ? 32 : 21;
-    for (int bit = 0; bit < bits; ++bit)
-      for (int a = 0; a < D; ++a) k |= static_cast<BlockKey>((b[a] >> bit) & 1) << (bit * D + a);
+    for (int a = 0; a < D; ++a) k |= spread(static_cast<std::uint32_t>(b[a])) << a;
     return k;
   }
   static IVec<D> coords(BlockKey k) {
-    IVec<D> b = IVec<D>::Zero();
-    constexpr int bits = D == 2 ? 32 : 21;
-    for (int bit = 0; bit < bits; ++bit)
-      for (int a = 0; a < D; ++a) b[a] |= static_cast<int>((k >> (bit * D + a)) & 1) << bit;
+    IVec<D> b;
+    for (int a = 0; a < D; ++a) b[a] = static_cast<int>(gather(k >> a));
     return b;
   }
   // Calls f(key) for each block sharing a face with block k (none below coordinate 0).
@@ -64,6 +62,45 @@ struct BlockLattice {
     return i;
   }
   Vec<D> position(const IVec<D>& node) const { return lower + dx * node.template cast<double>(); }
+
+ private:
+  // Bit i of v to bit D*i of the result (the low 21 bits in 3D, 32 in 2D), and back.
+  static BlockKey spread(BlockKey v) {
+    if constexpr (D == 3) {
+      v &= 0x1fffff;
+      v = (v | v << 32) & 0x1f00000000ffffULL;
+      v = (v | v << 16) & 0x1f0000ff0000ffULL;
+      v = (v | v << 8) & 0x100f00f00f00f00fULL;
+      v = (v | v << 4) & 0x10c30c30c30c30c3ULL;
+      v = (v | v << 2) & 0x1249249249249249ULL;
+    } else {
+      v &= 0xffffffffULL;
+      v = (v | v << 16) & 0x0000ffff0000ffffULL;
+      v = (v | v << 8) & 0x00ff00ff00ff00ffULL;
+      v = (v | v << 4) & 0x0f0f0f0f0f0f0f0fULL;
+      v = (v | v << 2) & 0x3333333333333333ULL;
+      v = (v | v << 1) & 0x5555555555555555ULL;
+    }
+    return v;
+  }
+  static std::uint32_t gather(BlockKey v) {
+    if constexpr (D == 3) {
+      v &= 0x1249249249249249ULL;
+      v = (v | v >> 2) & 0x10c30c30c30c30c3ULL;
+      v = (v | v >> 4) & 0x100f00f00f00f00fULL;
+      v = (v | v >> 8) & 0x1f0000ff0000ffULL;
+      v = (v | v >> 16) & 0x1f00000000ffffULL;
+      v = (v | v >> 32) & 0x1fffffULL;
+    } else {
+      v &= 0x5555555555555555ULL;
+      v = (v | v >> 1) & 0x3333333333333333ULL;
+      v = (v | v >> 2) & 0x0f0f0f0f0f0f0f0fULL;
+      v = (v | v >> 4) & 0x00ff00ff00ff00ffULL;
+      v = (v | v >> 8) & 0x0000ffff0000ffffULL;
+      v = (v | v >> 16) & 0xffffffffULL;
+    }
+    return static_cast<std::uint32_t>(v);
+  }
 };
 
 }  // namespace caldera

@@ -1,9 +1,10 @@
-// The constitutive update of every particle after G2P: the return mapping of the sand materials
-// (projected F, Kirchhoff stress, plastic strain, return case) and the elastic stress of the
-// others, both with the wave speed that sets the next dt. Particles go through in batches of
-// kLanes that share one vectorised SVD (svdLanes); the batch is padded with F = I, so every
-// particle takes the same code path and its result depends only on its own state (bitwise the same
-// on any number of ranks).
+// The constitutive update of a particle: the return mapping of the sand materials (projected F,
+// Kirchhoff stress, plastic strain, return case) and the elastic stress of the others, both with
+// the wave speed that sets the next dt. Particles are handed over one at a time (by G2P, right
+// after it updated F, so that F is still in cache: one pass over F per step) and go through in
+// batches of kLanes that share one vectorised SVD (svdLanes); a batch is padded with F = I, so
+// every particle takes the same code path and its result depends only on its own state (bitwise
+// the same on any number of ranks, in any order).
 #pragma once
 #include "material/elasticity.hpp"
 #include "material/materials.hpp"
@@ -22,27 +23,32 @@ struct PlasticityReport {
   int max_iterations = 0;
 };
 
-// Calls select(p, l, Fe) for every particle p; those for which it returns true (having set Fe, the
-// elastic F, for lane l) are decomposed kLanes at a time and handed to update(p, l, Fe, svd).
-template <int D, class Select, class Update>
-void forEachDecomposed(std::size_t n, Select select, Update update) {
-  Mat<D> Fe[kLanes];
-  Svd<D> s[kLanes];
-  std::size_t index[kLanes];
-  int k = 0;
-  auto flush = [&] {
-    for (int l = k; l < kLanes; ++l) Fe[l].setIdentity();
-    svdLanes<D, kLanes>(Fe, s);
-    for (int l = 0; l < k; ++l) update(index[l], l, Fe[l], s[l]);
-    k = 0;
-  };
-  for (std::size_t p = 0; p < n; ++p)
-    if (select(p, k, Fe[k])) {
-      index[k++] = p;
-      if (k == kLanes) flush();
-    }
-  if (k) flush();
-}
+// Up to kLanes particles waiting for their SVD: fill Fe(next()) with the elastic F, then push(p).
+template <int D>
+class SvdLanes {
+ public:
+  int next() const { return k_; }
+  Mat<D>& Fe(int l) { return Fe_[l]; }
+  bool push(std::size_t p) {  // true when the lanes are full (flush them)
+    index_[k_++] = p;
+    return k_ == kLanes;
+  }
+  // Decomposes the waiting particles and calls update(p, l, Fe, svd) for each.
+  template <class Update>
+  void flush(Update update) {
+    if (k_ == 0) return;
+    for (int l = k_; l < kLanes; ++l) Fe_[l].setIdentity();
+    svdLanes<D, kLanes>(Fe_, s_);
+    for (int l = 0; l < k_; ++l) update(index_[l], l, Fe_[l], s_[l]);
+    k_ = 0;
+  }
+
+ private:
+  Mat<D> Fe_[kLanes];
+  Svd<D> s_[kLanes];
+  std::size_t index_[kLanes];
+  int k_ = 0;
+};
 
 // The fields the update reads and writes; -1 for those the scene does not have.
 struct ConstitutiveFields {
@@ -53,62 +59,92 @@ struct ConstitutiveFields {
 // material yields. at(p, m, stretch) gives the material of p at its state and its thermal stretch
 // (F_E = F / stretch); heat(p, m, dpsi) is told the elastic energy per reference volume the
 // projection removed. dt: the step that led to these states (μ(I)'s plastic rate; 0 for the stress
-// of a state no step produced, which μ(I) then projects with its static cone).
+// of a state no step produced, which μ(I) then projects with its static cone). Call (p) for each
+// particle, then finish().
 template <int D, class At, class Heat>
-void updatePlasticity(const std::vector<Material>& materials, Particles<D>& P, const ConstitutiveFields& f, At at,
-                      Heat heat, PlasticityReport& report, double dt) {
-  Mat<D>* F = P.template as<Mat<D>>(f.F);
-  Mat<D>* tau = P.template as<Mat<D>>(f.tau);
-  const double* material = P.data(P.material);
-  double* c = P.data(f.wave_speed);
-  double* eps = P.data(f.plastic_strain);
-  double* kind = P.data(f.return_case);
-  Material m[kLanes];
-  double stretch[kLanes];
-  forEachDecomposed<D>(
-      P.size(),
-      [&](std::size_t p, int l, Mat<D>& Fe) {
-        if (!materials[static_cast<int>(material[p])].yield) return false;
-        at(p, m[l], stretch[l]);
-        Fe = stretch[l] == 1 ? F[p] : Mat<D>(F[p] / stretch[l]);
-        return true;
-      },
-      [&](std::size_t p, int l, Mat<D>& Fe, const Svd<D>& s) {
-        const PlasticUpdate<D> u = projectDeformation<D>(m[l].elasticity, *m[l].yield, Fe, s, dt);
-        F[p] = stretch[l] == 1 ? Fe : Mat<D>(Fe * stretch[l]);
-        tau[p] = u.tau;
-        eps[p] += u.plastic_strain_increment;
-        kind[p] = static_cast<double>(u.kind);
-        (u.kind == ReturnCase::Elastic ? report.elastic : u.kind == ReturnCase::Tip ? report.tip : report.projected)++;
-        report.max_iterations = std::max(report.max_iterations, u.iterations);
-        heat(p, m[l], u.psi_trial - u.psi_projected);
-        c[p] = waveSpeedFromSigma<D>(m[l].elasticity, u.fhat, m[l].spec->density);
-      });
-}
+class PlasticityUpdate {
+ public:
+  PlasticityUpdate(const std::vector<Material>& materials, Particles<D>& P, const ConstitutiveFields& f, At at,
+                   Heat heat, PlasticityReport& report, double dt)
+      : materials_(materials), F_(P.template as<Mat<D>>(f.F)), tau_(P.template as<Mat<D>>(f.tau)),
+        material_(P.data(P.material)), c_(P.data(f.wave_speed)), eps_(f.plastic_strain >= 0 ? P.data(f.plastic_strain) : nullptr),
+        kind_(f.return_case >= 0 ? P.data(f.return_case) : nullptr), at_(at), heat_(heat), report_(report), dt_(dt) {}
 
-// Every other material: tau and wave speed of F_E = F / stretch.
+  void operator()(std::size_t p) {
+    if (!materials_[static_cast<int>(material_[p])].yield) return;
+    const int l = lanes_.next();
+    at_(p, m_[l], stretch_[l]);
+    lanes_.Fe(l) = stretch_[l] == 1 ? F_[p] : Mat<D>(F_[p] / stretch_[l]);
+    if (lanes_.push(p)) flush();
+  }
+  void finish() { flush(); }
+
+ private:
+  void flush() {
+    lanes_.flush([&](std::size_t p, int l, Mat<D>& Fe, const Svd<D>& s) {
+      const Material& m = m_[l];
+      const PlasticUpdate<D> u = projectDeformation<D>(m.elasticity, *m.yield, Fe, s, dt_);
+      F_[p] = stretch_[l] == 1 ? Fe : Mat<D>(Fe * stretch_[l]);
+      tau_[p] = u.tau;
+      eps_[p] += u.plastic_strain_increment;
+      kind_[p] = static_cast<double>(u.kind);
+      (u.kind == ReturnCase::Elastic ? report_.elastic : u.kind == ReturnCase::Tip ? report_.tip : report_.projected)++;
+      report_.max_iterations = std::max(report_.max_iterations, u.iterations);
+      heat_(p, m, u.psi_trial - u.psi_projected);
+      c_[p] = waveSpeedFromSigma<D>(m.elasticity, u.fhat, m.spec->density);
+    });
+  }
+
+  const std::vector<Material>& materials_;
+  Mat<D>* F_;
+  Mat<D>* tau_;
+  const double* material_;
+  double *c_, *eps_, *kind_;
+  At at_;
+  Heat heat_;
+  PlasticityReport& report_;
+  double dt_;
+  SvdLanes<D> lanes_;
+  Material m_[kLanes];
+  double stretch_[kLanes];
+};
+
+// Every other material: tau and wave speed of F_E = F / stretch. Call (p) for each particle, then
+// finish().
 template <int D, class At>
-void updateElasticStress(const std::vector<Material>& materials, Particles<D>& P, const ConstitutiveFields& f,
-                         At at) {
-  const Mat<D>* F = P.template as<Mat<D>>(f.F);
-  Mat<D>* tau = P.template as<Mat<D>>(f.tau);
-  const double* material = P.data(P.material);
-  double* c = P.data(f.wave_speed);
-  Material m[kLanes];
-  forEachDecomposed<D>(
-      P.size(),
-      [&](std::size_t p, int l, Mat<D>& Fe) {
-        if (materials[static_cast<int>(material[p])].yield) return false;
-        double stretch;
-        at(p, m[l], stretch);
-        Fe = stretch == 1 ? F[p] : Mat<D>(F[p] / stretch);
-        return true;
-      },
-      [&](std::size_t p, int l, Mat<D>& Fe, const Svd<D>& s) {
-        const ElasticResponse<D> r = elasticResponse<D>(m[l].elasticity, Fe, s, m[l].spec->density);
-        tau[p] = r.tau;
-        c[p] = r.wave_speed;
-      });
-}
+class ElasticUpdate {
+ public:
+  ElasticUpdate(const std::vector<Material>& materials, Particles<D>& P, const ConstitutiveFields& f, At at)
+      : materials_(materials), F_(P.template as<Mat<D>>(f.F)), tau_(P.template as<Mat<D>>(f.tau)),
+        material_(P.data(P.material)), c_(P.data(f.wave_speed)), at_(at) {}
+
+  void operator()(std::size_t p) {
+    if (materials_[static_cast<int>(material_[p])].yield) return;
+    const int l = lanes_.next();
+    double stretch;
+    at_(p, m_[l], stretch);
+    lanes_.Fe(l) = stretch == 1 ? F_[p] : Mat<D>(F_[p] / stretch);
+    if (lanes_.push(p)) flush();
+  }
+  void finish() { flush(); }
+
+ private:
+  void flush() {
+    lanes_.flush([&](std::size_t p, int l, Mat<D>& Fe, const Svd<D>& s) {
+      const ElasticResponse<D> r = elasticResponse<D>(m_[l].elasticity, Fe, s, m_[l].spec->density);
+      tau_[p] = r.tau;
+      c_[p] = r.wave_speed;
+    });
+  }
+
+  const std::vector<Material>& materials_;
+  const Mat<D>* F_;
+  Mat<D>* tau_;
+  const double* material_;
+  double* c_;
+  At at_;
+  SvdLanes<D> lanes_;
+  Material m_[kLanes];
+};
 
 }  // namespace caldera

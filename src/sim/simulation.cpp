@@ -125,7 +125,12 @@ Simulation<D>::Simulation(MPI_Comm comm, const Scene& scene) : Simulation(comm, 
   }
 
   setUp();
-  if (mechanics_) updateStress(0.0);
+  if (mechanics_) {
+    auto t = timers_.scope(Stage::Stress);
+    updateStress(0.0, [&](auto& update) {
+      for (std::size_t p = 0; p < P_.size(); ++p) update(p);
+    });
+  }
 }
 
 template <int D>
@@ -373,17 +378,21 @@ void Simulation<D>::step(double dt, bool syncHeat) {
         auto t = timers_.scope(Stage::Halo);
         grid_.copyOwnersToGhosts(momentum_.data(), D + 1);
       }
+      // G2P and, particle by particle while its F is in cache, the constitutive update: the stress
+      // and wave speed (and the projection) of the state at the end of this step.
       auto t = timers_.scope(Stage::G2P);
-      if constexpr (Kernel::mls) {
-        transferVelocityToParticles<D, Kernel>(grid_, P_, *mechanics_, dt, momentum_.data());
-      } else {  // linear B-splines: C from the remapped grid velocity (momentum_transfer.hpp)
+      const double* gradientNodes = momentum_.data();
+      if constexpr (!Kernel::mls) {  // linear B-splines: C from the remapped grid velocity (momentum_transfer.hpp)
         remapped_.assign(momentum_.size(), 0.0);
         remapVelocityToGrid<D, Kernel>(grid_, P_, *mechanics_, momentum_.data(), remapped_.data());
         grid_.sumGhostsToOwners(remapped_.data(), D + 1);
         updateGridVelocity<D>(grid_, scene_, Vec<D>::Zero(), 0.0, remapped_.data());
         grid_.copyOwnersToGhosts(remapped_.data(), D + 1);
-        transferVelocityToParticles<D, Kernel>(grid_, P_, *mechanics_, dt, momentum_.data(), remapped_.data());
+        gradientNodes = remapped_.data();
       }
+      updateStress(dt, [&](auto& update) {
+        transferVelocityToParticles<D, Kernel>(grid_, P_, *mechanics_, dt, momentum_.data(), gradientNodes, update);
+      });
     }
   });
   time_ += dt;
@@ -392,7 +401,6 @@ void Simulation<D>::step(double dt, bool syncHeat) {
   if (mechanics_) {
     migrationPeers_ = distribute();
     maybeRebalance();
-    updateStress(dt);
   }
 }
 
@@ -406,17 +414,18 @@ bool Simulation<D>::heatDue(double dt, bool sync) {
 }
 
 template <int D>
-void Simulation<D>::updateStress(double dt) {
+template <class Sweep>
+void Simulation<D>::updateStress(double dt, Sweep sweep) {
   const bool thermal = scene_.has(Effect::ThermalExpansion) || scene_.has(Effect::PlasticHeating) ||
                        scene_.has(Effect::PhaseChange) || (temperature_ >= 0 && anyTables_);
   // Scenes without couplings run the plain kernel: no temperature lookups in the particle loop.
-  if (thermal) updateStressWith<true>(dt);
-  else updateStressWith<false>(dt);
+  if (thermal) updateStressWith<true>(dt, sweep);
+  else updateStressWith<false>(dt, sweep);
 }
 
 template <int D>
-template <bool Thermal>
-void Simulation<D>::updateStressWith(double dt) {
+template <bool Thermal, class Sweep>
+void Simulation<D>::updateStressWith(double dt, Sweep& sweep) {
   const double* material = P_.data(P_.material);
   const double* mass = P_.data(P_.mass);
   const double* V0 = P_.data(P_.volume0);
@@ -437,24 +446,26 @@ void Simulation<D>::updateStressWith(double dt) {
       m = base;
     }
   };
-  if (returnCase_ >= 0) {
-    auto t = timers_.scope(Stage::Plasticity);
-    // Plastic heating: the elastic energy the projection removed becomes heat on the particle.
-    auto heat = [&](std::size_t p, const Material& m, double removed) {
-      if constexpr (Thermal) {
-        if (heating) {
-          const double q = m.spec->taylor_quinney.value_or(0) * V0[p] * removed;
-          theta[p] += q / (mass[p] * m.spec->specific_heat);
-          dissipated += q;
-        }
+  // Plastic heating: the elastic energy the projection removed becomes heat on the particle.
+  auto heat = [&](std::size_t p, const Material& m, double removed) {
+    if constexpr (Thermal) {
+      if (heating) {
+        const double q = m.spec->taylor_quinney.value_or(0) * V0[p] * removed;
+        theta[p] += q / (mass[p] * m.spec->specific_heat);
+        dissipated += q;
       }
-    };
-    updatePlasticity<D>(materials_, P_, f, at, heat, report, dt);
-  }
-  {
-    auto t = timers_.scope(Stage::Stress);
-    updateElasticStress<D>(materials_, P_, f, at);
-  }
+    }
+  };
+  PlasticityUpdate<D, decltype(at), decltype(heat)> plastic(materials_, P_, f, at, heat, report, dt);
+  ElasticUpdate<D, decltype(at)> elastic(materials_, P_, f, at);
+  const bool sand = returnCase_ >= 0;
+  auto update = [&](std::size_t p) {
+    if (sand) plastic(p);
+    elastic(p);
+  };
+  sweep(update);
+  plastic.finish();
+  elastic.finish();
   double sums[4] = {static_cast<double>(report.elastic), static_cast<double>(report.tip),
                     static_cast<double>(report.projected), dissipated};
   double global[4];

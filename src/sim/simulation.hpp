@@ -143,8 +143,10 @@ class Simulation {
   void activateGrid();
   bool gridCurrent() const;  // would activateGrid() rebuild the same grid? Collective.
   void sortParticles();
-  void updateStress(double dt);  // elastic stress, or return mapping for sand (dt: μ(I)); the wave speed
-  template <bool Thermal> void updateStressWith(double dt);
+  // Elastic stress, or return mapping for sand (dt: μ(I)), and the wave speed of the particles that
+  // sweep(update) hands to update(p) (G2P in the step, a plain loop at set-up).
+  template <class Sweep> void updateStress(double dt, Sweep sweep);
+  template <bool Thermal, class Sweep> void updateStressWith(double dt, Sweep& sweep);
   void changePhase();         // latent heat between temperature and the phase buffer
   bool heatDue(double dt, bool sync);  // adds dt to heat's lag; true when heat solves this step
   void writeFrame(int frame);

@@ -86,9 +86,14 @@ void remapVelocityToGrid(const BlockGrid<D>& grid, const Particles<D>& P, const 
 
 // G2P: v_p = sum N_i v_i;  C_p = sum v_i grad Phi_i^T;  x_p += dt v_p;  F_p <- (I + dt C_p) F_p.
 // C comes from `gradientNodes` (linear B-splines: the remapped velocity above), by default `nodes`.
-template <int D, class Kernel>
+// after(p) runs once particle p is updated, while its F is in cache (the constitutive update).
+struct NoParticleHook {
+  void operator()(std::size_t) const {}
+};
+template <int D, class Kernel, class After = NoParticleHook>
 void transferVelocityToParticles(const BlockGrid<D>& grid, Particles<D>& P, const MomentumFields<D>& f,
-                                 double dt, const double* nodes, const double* gradientNodes = nullptr) {
+                                 double dt, const double* nodes, const double* gradientNodes = nullptr,
+                                 After&& after = {}) {
   if (!gradientNodes) gradientNodes = nodes;
   constexpr int K = D + 1;
   Vec<D>* x = P.template as<Vec<D>>(P.x);
@@ -124,6 +129,7 @@ void transferVelocityToParticles(const BlockGrid<D>& grid, Particles<D>& P, cons
     C[p] = Cp;
     x[p] += dt * vp;
     F[p] = (Mat<D>::Identity() + dt * Cp) * F[p];
+    after(p);
   }
 }
 
