@@ -16,6 +16,7 @@ template <int D, class Kernel>
 void transferMomentumToGrid(const BlockGrid<D>& grid, const Particles<D>& P, const MomentumFields<D>& f,
                             double dt, double* nodes) {
   constexpr int K = D + 1;
+  using Node = Eigen::Matrix<double, K, 1>;  // [m, m v] of a node
   const Vec<D>* x = P.template as<Vec<D>>(P.x);
   const Vec<D>* v = P.template as<Vec<D>>(P.v);
   const Mat<D>* C = P.template as<Mat<D>>(f.C);
@@ -23,22 +24,34 @@ void transferMomentumToGrid(const BlockGrid<D>& grid, const Particles<D>& P, con
   const double* m = P.data(P.mass);
   const double* V0 = P.data(P.volume0);
   const int* block = grid.particleBlock().data();
-  Stencil<D, Kernel, !Kernel::mls> st;
-  for (std::size_t p = 0; p < P.size(); ++p) {
-    st.compute(grid, x[p], block[p]);
-    const Vec<D> mv = m[p] * v[p];
-    if constexpr (Kernel::mls) {
-      // grad Phi_i = D^-1 N_i (x_i - x_p): the stress folds into the affine matrix.
-      const double invD = Kernel::inverseD / (grid.lattice().dx * grid.lattice().dx);
+  if constexpr (Kernel::mls) {
+    // grad Phi_i = D^-1 N_i (x_i - x_p): the stress folds into the affine matrix A, and a node's
+    // [m_p, m_p v_p + A (x_i - x_p)] is q0 + sum_a (x_i - x_p)_a q_a, summed axis by axis.
+    const double invD = Kernel::inverseD / (grid.lattice().dx * grid.lattice().dx);
+    const int NB = grid.nodesPerBlock();
+    AxisStencil<D, Kernel> st;
+    for (std::size_t p = 0; p < P.size(); ++p) {
+      st.compute(grid, x[p], block[p]);
       const Mat<D> A = m[p] * C[p] - (dt * V0[p] * invD) * tau[p];
-      for (int s = 0; s < st.size; ++s) {
-        double* n = nodes + static_cast<std::size_t>(st.node[s]) * K;
-        const double w = st.weight[s];
-        const Vec<D> dp = w * (mv + A * st.offset[s]);
-        n[0] += w * m[p];
-        for (int a = 0; a < D; ++a) n[1 + a] += dp[a];
+      Node q[D + 1];  // q[a + 1]: the partial sum once the axes above a have their offsets
+      Node qa[D];
+      for (int a = 0; a < D; ++a) {
+        qa[a][0] = 0;
+        qa[a].template tail<D>() = A.col(a);
       }
-    } else {
+      q[D][0] = m[p];
+      q[D].template tail<D>() = m[p] * v[p];
+      forEachNode<D, Kernel>(
+          st, NB, [&](int a, int i) { q[a] = q[a + 1] + st.off[a][i] * qa[a]; }, [](int, int) {},
+          [&](double w, int i, int node) {
+            Eigen::Map<Node>(nodes + static_cast<std::size_t>(node) * K) += w * (q[1] + st.off[0][i] * qa[0]);
+          });
+    }
+  } else {
+    Stencil<D, Kernel, true> st;
+    for (std::size_t p = 0; p < P.size(); ++p) {
+      st.compute(grid, x[p], block[p]);
+      const Vec<D> mv = m[p] * v[p];
       const Mat<D> mC = m[p] * C[p];
       const Mat<D> force = dt * V0[p] * tau[p];
       for (int s = 0; s < st.size; ++s) {
@@ -96,40 +109,71 @@ void transferVelocityToParticles(const BlockGrid<D>& grid, Particles<D>& P, cons
                                  After&& after = {}) {
   if (!gradientNodes) gradientNodes = nodes;
   constexpr int K = D + 1;
+  using Node = Eigen::Matrix<double, K, 1>;
   Vec<D>* x = P.template as<Vec<D>>(P.x);
   Vec<D>* v = P.template as<Vec<D>>(P.v);
   Mat<D>* C = P.template as<Mat<D>>(f.C);
   Mat<D>* F = P.template as<Mat<D>>(f.F);
   const int* block = grid.particleBlock().data();
-  const double invD = Kernel::mls ? Kernel::inverseD / (grid.lattice().dx * grid.lattice().dx) : 0;
-  Stencil<D, Kernel, !Kernel::mls> st;
-  for (std::size_t p = 0; p < P.size(); ++p) {
-    st.compute(grid, x[p], block[p]);
-    Vec<D> vp = Vec<D>::Zero();
-    Mat<D> B = Mat<D>::Zero();  // MLS: sum N_i v_i (x_i - x_p)^T, C = D^-1 B; linear: C directly
-    Vec<D> gsum = Vec<D>::Zero();  // linear: sum of the gradients of the nodes that have mass
-    for (int s = 0; s < st.size; ++s) {
-      const std::size_t i = static_cast<std::size_t>(st.node[s]) * K;
-      const Eigen::Map<const Vec<D>> vi(nodes + i + 1), gi(gradientNodes + i + 1);
-      vp += st.weight[s] * vi;
-      if constexpr (Kernel::mls) {
-        B.noalias() += (st.weight[s] * gi) * st.offset[s].transpose();
-      } else if (gradientNodes[i] > 0) {
-        // A particle exactly on a grid line has a node of weight 0 but a non-zero (one-sided) hat
-        // gradient; if no particle gives that node mass, its velocity is undefined (left 0). So
-        // C = sum (v_i - v_p) grad N_i^T over the nodes with mass: the same value whenever every
-        // node has mass (sum grad N_i = 0), and no spurious -v_p grad N_j^T from an empty node j.
-        B.noalias() += gi * st.gradient[s].transpose();
-        gsum += st.gradient[s];
-      }
-    }
-    if constexpr (!Kernel::mls) B.noalias() -= vp * gsum.transpose();
-    const Mat<D> Cp = Kernel::mls ? Mat<D>(invD * B) : B;
+  auto finish = [&](std::size_t p, const Vec<D>& vp, const Mat<D>& Cp) {
     v[p] = vp;
     C[p] = Cp;
     x[p] += dt * vp;
     F[p] = (Mat<D>::Identity() + dt * Cp) * F[p];
     after(p);
+  };
+  if constexpr (Kernel::mls) {
+    // C = D^-1 sum N_i v_i (x_i - x_p)^T: column a sums N_i v_i times the offset along axis a, so
+    // the sum over the nodes below axis a is taken once and multiplied by that axis's offset.
+    const double invD = Kernel::inverseD / (grid.lattice().dx * grid.lattice().dx);
+    const int NB = grid.nodesPerBlock();
+    AxisStencil<D, Kernel> st;
+    for (std::size_t p = 0; p < P.size(); ++p) {
+      st.compute(grid, x[p], block[p]);
+      Node vsum = Node::Zero();
+      Node g[D];    // g[a]: sum of N_i [m_i, v_i] over the current row along axes 0..a
+      Node col[D];    // [., B column a]
+      for (int a = 0; a < D; ++a) col[a].setZero();
+      forEachNode<D, Kernel>(
+          st, NB, [&](int a, int) { g[a - 1].setZero(); },
+          [&](int a, int i) {
+            col[a] += st.off[a][i] * g[a - 1];
+            if (a + 1 < D) g[a] += g[a - 1];
+          },
+          [&](double w, int i, int node) {
+            const std::size_t n = static_cast<std::size_t>(node) * K;
+            vsum += w * Eigen::Map<const Node>(nodes + n);
+            const Node gi = w * Eigen::Map<const Node>(gradientNodes + n);
+            g[0] += gi;
+            col[0] += st.off[0][i] * gi;
+          });
+      Mat<D> B;
+      for (int a = 0; a < D; ++a) B.col(a) = col[a].template tail<D>();
+      finish(p, vsum.template tail<D>(), invD * B);
+    }
+  } else {
+    Stencil<D, Kernel, true> st;
+    for (std::size_t p = 0; p < P.size(); ++p) {
+      st.compute(grid, x[p], block[p]);
+      Vec<D> vp = Vec<D>::Zero();
+      Mat<D> B = Mat<D>::Zero();
+      Vec<D> gsum = Vec<D>::Zero();  // sum of the gradients of the nodes that have mass
+      for (int s = 0; s < st.size; ++s) {
+        const std::size_t i = static_cast<std::size_t>(st.node[s]) * K;
+        const Eigen::Map<const Vec<D>> vi(nodes + i + 1), gi(gradientNodes + i + 1);
+        vp += st.weight[s] * vi;
+        if (gradientNodes[i] > 0) {
+          // A particle exactly on a grid line has a node of weight 0 but a non-zero (one-sided) hat
+          // gradient; if no particle gives that node mass, its velocity is undefined (left 0). So
+          // C = sum (v_i - v_p) grad N_i^T over the nodes with mass: the same value whenever every
+          // node has mass (sum grad N_i = 0), and no spurious -v_p grad N_j^T from an empty node j.
+          B.noalias() += gi * st.gradient[s].transpose();
+          gsum += st.gradient[s];
+        }
+      }
+      B.noalias() -= vp * gsum.transpose();
+      finish(p, vp, B);
+    }
   }
 }
 
