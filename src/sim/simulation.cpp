@@ -176,11 +176,6 @@ std::string Simulation<D>::bodyBehindWallPlanes(long count) const {
 }
 
 template <int D>
-int Simulation<D>::ownerOf(const Vec<D>& x) const {
-  return partition_.owner(grid_.blockOf(grid_.baseNode(x, kernelWidth())));
-}
-
-template <int D>
 std::vector<int> Simulation<D>::distribute() {
   auto t = timers_.scope(Stage::Migration);
   Vec<D>* x = P_.template as<Vec<D>>(P_.x);
@@ -191,11 +186,21 @@ std::vector<int> Simulation<D>::distribute() {
   const double reach = (0.5 * kernelWidth() - 1) * lattice_.dx;
   const Vec<D> lo = lattice_.lower.array() + reach, hi = toVec<D>(scene_.upper).array() - reach;
   std::vector<int> destination(P_.size());
+  // Positions change only in G2P and here, so this is where the grid reuse learns whether a
+  // particle left its base block or changed the +1 neighbours its stencil reaches (gridCurrent).
+  const int width = kernelWidth();
+  const int* block = grid_.particleBlock().data();
+  const bool check = !gridStale_ && reach_.size() == P_.size() && grid_.particleBlock().size() == P_.size();
+  bool moved = false;
   for (std::size_t p = 0; p < P_.size(); ++p) {
     if ((x[p].array() < lo.array()).any() || (x[p].array() >= hi.array()).any()) ++escaped_;
     if (mechanics_) planes.hold(x[p]);
-    destination[p] = ownerOf(x[p]);
+    const IVec<D> base = grid_.baseNode(x[p], width);
+    const BlockKey key = grid_.blockOf(base);
+    destination[p] = partition_.owner(key);
+    if (check) moved |= key != grid_.blockKey(block[p]) || grid_.reachBits(base, width) != reach_[p];
   }
+  if (moved || !check) gridStale_ = true;
   const MigrationReport m = migrate(comm_, P_, destination);
   migrated_ += m.sent;
   if (m.sent > 0) gridStale_ = true;  // receivers see a changed count in gridCurrent()
@@ -207,6 +212,7 @@ void Simulation<D>::partitionAndDistribute() {
   // The curve over the blocks the particles are in where they were read or seeded; once each block
   // is on one rank, the scene's partitioner from the exact counts (as any later rebalance).
   partition_ = Partition::spaceFillingCurve(comm_, blockWeights());
+  gridStale_ = true;  // new particles (a restore) or a new partition
   distribute();
   if (size_ > 1) rebalance();
 }
@@ -266,15 +272,8 @@ void Simulation<D>::sortParticles() {
 
 template <int D>
 bool Simulation<D>::gridCurrent() const {
+  // distribute() marks the grid stale when a particle left its block or reach (or changed rank).
   int same = !gridStale_ && !alwaysRebuild_ && reach_.size() == P_.size();
-  if (same) {
-    const Vec<D>* x = P_.template as<Vec<D>>(P_.x);
-    const int* block = grid_.particleBlock().data();
-    for (std::size_t p = 0; p < P_.size() && same; ++p) {
-      const IVec<D> base = grid_.baseNode(x[p], kernelWidth());
-      same = grid_.blockOf(base) == grid_.blockKey(block[p]) && grid_.reachBits(base, kernelWidth()) == reach_[p];
-    }
-  }
   int all = 0;  // ghosts depend on the neighbours' particles: rebuild everywhere or nowhere
   CALDERA_MPI(MPI_Allreduce(&same, &all, 1, MPI_INT, MPI_LAND, comm_));
   return all;

@@ -135,13 +135,12 @@ class Simulation {
   void setUp();               // partition, grid and heat solver for the particles held
   int kernelWidth() const { return static_cast<int>(scene_.kernel) + 1; }
   std::string bodyBehindWallPlanes(long count) const;  // the input error for bodies in a wall layer
-  int ownerOf(const Vec<D>& x) const;
   std::vector<int> distribute();  // migrate every particle to the owner of its base block; the peers
   void partitionAndDistribute();  // the first partition of particles that are anywhere
   std::vector<std::pair<BlockKey, double>> blockWeights() const;  // this rank's blocks, particle counts
   void maybeRebalance();          // repartition when the cost model is too uneven
   void activateGrid();
-  bool gridCurrent() const;  // would activateGrid() rebuild the same grid? Collective.
+  bool gridCurrent() const;  // would activateGrid() rebuild the same grid (distribute() checks)? Collective.
   void sortParticles();
   // Elastic stress, or return mapping for sand (dt: μ(I)), and the wave speed of the particles that
   // sweep(update) hands to update(p) (G2P in the step, a plain loop at set-up).
