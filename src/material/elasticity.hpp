@@ -43,21 +43,18 @@ inline double largestEigenvalue(const PrincipalTangent<D>& t) {
     const double mean = 0.5 * (t.diag(0) + t.diag(1)) + t.c, half = 0.5 * (t.diag(0) - t.diag(1));
     return mean + std::hypot(half, t.c);
   } else if (t.c > 0) {
-    // The root of the secular equation f(k) = 1 + c sum 1/(a_i - k) = 0 in (max a, max a + D c]:
-    // f increases there, so a Newton iteration kept inside the bracket (bisection when it
-    // leaves) converges in a few steps, far cheaper than the cubic's trigonometric closed form.
-    double lo = t.diag.maxCoeff(), hi = lo + D * t.c, k = hi;
-    for (int it = 0; it < 100 && hi - lo > 1e-15 * hi; ++it) {
-      double f = 1, df = 0;
-      for (int i = 0; i < D; ++i) {
-        const double r = 1 / (t.diag(i) - k);
-        f += t.c * r;
-        df += t.c * r * r;
-      }
-      if (f == 0) return k;
-      (f > 0 ? hi : lo) = k;
-      const double next = k - f / df;
-      k = next > lo && next < hi ? next : 0.5 * (lo + hi);
+    // The largest root of the characteristic cubic q(k) = prod (k - a_i) - c sum_{i<j} (k - a_i)(k - a_j).
+    // q is increasing and convex right of that root, so Newton from the bound max a + D c comes
+    // down to it monotonically and quadratically (<= 9 steps; the secular equation's Newton from
+    // the pole side crept along for up to 100). It stops when round-off stalls the descent.
+    double k = t.diag.maxCoeff() + D * t.c;
+    for (int it = 0; it < 100; ++it) {
+      const Eigen::Array3d r = k - t.diag.array();
+      const double pairs = r[1] * r[2] + r[0] * r[2] + r[0] * r[1];
+      const double q = r[0] * r[1] * r[2] - t.c * pairs, dq = pairs - 2 * t.c * r.sum();
+      const double next = k - q / dq;
+      if (!(next < k)) break;
+      k = next;
     }
     return k;
   } else {
