@@ -91,7 +91,7 @@ class PlasticityUpdate {
       (u.kind == ReturnCase::Elastic ? report_.elastic : u.kind == ReturnCase::Tip ? report_.tip : report_.projected)++;
       report_.max_iterations = std::max(report_.max_iterations, u.iterations);
       heat_(p, m, u.psi_trial - u.psi_projected);
-      c_[p] = waveSpeedFromSigma<D>(m.elasticity, u.fhat, m.spec->density);
+      c_[p] = waveSpeedFromStrain<D>(m.elasticity, u.h, m.spec->density);
     });
   }
 

@@ -72,10 +72,21 @@ inline constexpr double kWaveSpeedFloor = 1e-2;
 // c = sqrt(k_max / ρ0), k_max the largest eigenvalue of ∂τ̂/∂h at the current F; ρ0 the reference
 // density (τ is per reference volume).
 template <int D>
-inline double waveSpeedFromSigma(const Elasticity& e, const Vec<D>& sigma, double rho0) {
-  const double k = std::max(largestEigenvalue<D>(principalTangent<D>(e, sigma)),
-                            kWaveSpeedFloor * (2 * e.mu + D * e.lambda));
+inline double waveSpeedOfTangent(const Elasticity& e, const PrincipalTangent<D>& t, double rho0) {
+  const double k = std::max(largestEigenvalue<D>(t), kWaveSpeedFloor * (2 * e.mu + D * e.lambda));
   return std::sqrt(k / rho0);
+}
+
+template <int D>
+inline double waveSpeedFromSigma(const Elasticity& e, const Vec<D>& sigma, double rho0) {
+  return waveSpeedOfTangent<D>(e, principalTangent<D>(e, sigma), rho0);
+}
+
+// The same for a Hencky model from its principal Hencky strain h (the return mapping has it: no
+// logarithms of the singular values).
+template <int D>
+inline double waveSpeedFromStrain(const Elasticity& e, const Vec<D>& h, double rho0) {
+  return waveSpeedOfTangent<D>(e, henckyTangent<D>(e, h), rho0);
 }
 
 template <int D>

@@ -198,7 +198,8 @@ struct PlasticUpdate {
   double psi_trial, psi_projected;   // energy per reference volume before/after (plastic heating)
   double plastic_strain_increment;   // |h_trial - h|_2 in principal Hencky strain
   Mat<D> tau;                        // Kirchhoff stress of the projected state
-  Vec<D> fhat;                       // singular values of the new F: waveSpeedFromSigma(e, fhat, ρ0)
+  Vec<D> fhat;                       // singular values of the new F
+  Vec<D> h;                          // their Hencky strain: waveSpeedFromStrain(e, h, ρ0)
   double inertial_number = 0;        // μ(I): I of the projection
 };
 
@@ -221,11 +222,13 @@ inline PlasticUpdate<D> projectDeformation(const Elasticity& e, const DruckerPra
     out.psi_projected = out.psi_trial;
     out.plastic_strain_increment = 0;
     out.fhat = henckyStretch<D>(s.sigma);
+    out.h = h_trial;
     if (!(s.sigma.minCoeff() > 0)) F = s.U * out.fhat.asDiagonal() * s.V.transpose();
   } else {
     out.psi_projected = henckyEnergy<D>(e, pr.h);
     out.plastic_strain_increment = (h_trial - pr.h).norm();
     out.fhat = pr.h.array().exp().matrix();
+    out.h = pr.h;
     F = s.U * out.fhat.asDiagonal() * s.V.transpose();
   }
   out.tau = s.U * pr.tau.asDiagonal() * s.U.transpose();
