@@ -125,8 +125,7 @@ Simulation<D>::Simulation(MPI_Comm comm, const Scene& scene) : Simulation(comm, 
   }
 
   setUp();
-  if (mechanics_) {
-    auto t = timers_.scope(Stage::Stress);
+  if (mechanics_) {  // the stress of the seeded state (set-up, not a step: no stage time)
     updateStress(0.0, [&](auto& update) {
       for (std::size_t p = 0; p < P_.size(); ++p) update(p);
     });
@@ -465,6 +464,8 @@ void Simulation<D>::updateStressWith(double dt, Sweep& sweep) {
   sweep(update);
   plastic.finish();
   elastic.finish();
+  if (sand) timers_.countWithin(Stage::Plasticity, Stage::G2P);
+  timers_.countWithin(Stage::Stress, Stage::G2P);
   double sums[4] = {static_cast<double>(report.elastic), static_cast<double>(report.tip),
                     static_cast<double>(report.projected), dissipated};
   double global[4];
@@ -679,7 +680,11 @@ std::string Simulation<D>::summary() const {
   for (int s = 0; s < static_cast<int>(Stage::Count); ++s)
     os << std::left << std::setw(12) << stageName(static_cast<Stage>(s)) << std::right << std::fixed
        << std::setprecision(3) << std::setw(8) << worst[s] << std::setw(7) << std::setprecision(1)
-       << (total > 0 ? 100 * worst[s] / total : 0) << "%\n";
+       << (total > 0 ? 100 * worst[s] / total : 0) << "%"
+       << (timers_.timedIn(static_cast<Stage>(s)) != static_cast<Stage>(s)
+               ? std::string("  (in ") + stageName(timers_.timedIn(static_cast<Stage>(s))) + ")"
+               : std::string())
+       << "\n";
   const double stepSeconds = total - worst[static_cast<int>(Stage::Output)];
   os << std::defaultfloat << std::setprecision(4) << "steps " << step_ << ", particle-steps " << totalPs
      << ", particle-steps/s " << (stepSeconds > 0 ? totalPs / stepSeconds : 0) << " (" << size_ << " rank(s))\n";

@@ -1,5 +1,6 @@
 // Stage timers: wall time per stage of the step, registered as PETSc log stages too, so that the
-// run summary and -log_view agree. A stage that never runs shows zero.
+// run summary and -log_view agree. A stage that never runs shows zero; so does one fused into
+// another (its calls are counted, its time is the other's).
 #pragma once
 #include "core/petsc_check.hpp"
 
@@ -46,6 +47,14 @@ class StageTimers {
     double start_;
   };
   Scope scope(Stage s) { return Scope(*this, s); }
+  // A stage that ran inside another's scope (the constitutive update inside G2P): counted as a
+  // call, its time is the enclosing stage's.
+  void countWithin(Stage s, Stage enclosing) {
+    calls_[static_cast<int>(s)] += 1;
+    within_[static_cast<int>(s)] = static_cast<int>(enclosing);
+  }
+  // The stage whose time includes s (countWithin), or s itself.
+  Stage timedIn(Stage s) const { return within_[static_cast<int>(s)] < 0 ? s : static_cast<Stage>(within_[static_cast<int>(s)]); }
 
   double seconds(Stage s) const { return seconds_[static_cast<int>(s)]; }
   long calls(Stage s) const { return calls_[static_cast<int>(s)]; }
@@ -54,6 +63,12 @@ class StageTimers {
   std::array<PetscLogStage, static_cast<int>(Stage::Count)> ids_{};
   std::array<double, static_cast<int>(Stage::Count)> seconds_{};
   std::array<long, static_cast<int>(Stage::Count)> calls_{};
+  std::array<int, static_cast<int>(Stage::Count)> within_ = filled(-1);
+  static std::array<int, static_cast<int>(Stage::Count)> filled(int v) {
+    std::array<int, static_cast<int>(Stage::Count)> a;
+    a.fill(v);
+    return a;
+  }
 };
 
 }  // namespace caldera
