@@ -125,7 +125,11 @@ Simulation<D>::Simulation(MPI_Comm comm, const Scene& scene) : Simulation(comm, 
   }
 
   setUp();
-  if (mechanics_) updateStress(0.0);
+  if (mechanics_) {  // the stress of the seeded state (set-up, not a step: no stage time)
+    updateStress(0.0, [&](auto& update) {
+      for (std::size_t p = 0; p < P_.size(); ++p) update(p);
+    });
+  }
 }
 
 template <int D>
@@ -171,11 +175,6 @@ std::string Simulation<D>::bodyBehindWallPlanes(long count) const {
 }
 
 template <int D>
-int Simulation<D>::ownerOf(const Vec<D>& x) const {
-  return partition_.owner(grid_.blockOf(grid_.baseNode(x, kernelWidth())));
-}
-
-template <int D>
 std::vector<int> Simulation<D>::distribute() {
   auto t = timers_.scope(Stage::Migration);
   Vec<D>* x = P_.template as<Vec<D>>(P_.x);
@@ -186,11 +185,21 @@ std::vector<int> Simulation<D>::distribute() {
   const double reach = (0.5 * kernelWidth() - 1) * lattice_.dx;
   const Vec<D> lo = lattice_.lower.array() + reach, hi = toVec<D>(scene_.upper).array() - reach;
   std::vector<int> destination(P_.size());
+  // Positions change only in G2P and here, so this is where the grid reuse learns whether a
+  // particle left its base block or changed the +1 neighbours its stencil reaches (gridCurrent).
+  const int width = kernelWidth();
+  const int* block = grid_.particleBlock().data();
+  const bool check = !gridStale_ && reach_.size() == P_.size() && grid_.particleBlock().size() == P_.size();
+  bool moved = false;
   for (std::size_t p = 0; p < P_.size(); ++p) {
     if ((x[p].array() < lo.array()).any() || (x[p].array() >= hi.array()).any()) ++escaped_;
     if (mechanics_) planes.hold(x[p]);
-    destination[p] = ownerOf(x[p]);
+    const IVec<D> base = grid_.baseNode(x[p], width);
+    const BlockKey key = grid_.blockOf(base);
+    destination[p] = partition_.owner(key);
+    if (check) moved |= key != grid_.blockKey(block[p]) || grid_.reachBits(base, width) != reach_[p];
   }
+  if (moved || !check) gridStale_ = true;
   const MigrationReport m = migrate(comm_, P_, destination);
   migrated_ += m.sent;
   if (m.sent > 0) gridStale_ = true;  // receivers see a changed count in gridCurrent()
@@ -202,6 +211,7 @@ void Simulation<D>::partitionAndDistribute() {
   // The curve over the blocks the particles are in where they were read or seeded; once each block
   // is on one rank, the scene's partitioner from the exact counts (as any later rebalance).
   partition_ = Partition::spaceFillingCurve(comm_, blockWeights());
+  gridStale_ = true;  // new particles (a restore) or a new partition
   distribute();
   if (size_ > 1) rebalance();
 }
@@ -261,15 +271,8 @@ void Simulation<D>::sortParticles() {
 
 template <int D>
 bool Simulation<D>::gridCurrent() const {
+  // distribute() marks the grid stale when a particle left its block or reach (or changed rank).
   int same = !gridStale_ && !alwaysRebuild_ && reach_.size() == P_.size();
-  if (same) {
-    const Vec<D>* x = P_.template as<Vec<D>>(P_.x);
-    const int* block = grid_.particleBlock().data();
-    for (std::size_t p = 0; p < P_.size() && same; ++p) {
-      const IVec<D> base = grid_.baseNode(x[p], kernelWidth());
-      same = grid_.blockOf(base) == grid_.blockKey(block[p]) && grid_.reachBits(base, kernelWidth()) == reach_[p];
-    }
-  }
   int all = 0;  // ghosts depend on the neighbours' particles: rebuild everywhere or nowhere
   CALDERA_MPI(MPI_Allreduce(&same, &all, 1, MPI_INT, MPI_LAND, comm_));
   return all;
@@ -373,17 +376,21 @@ void Simulation<D>::step(double dt, bool syncHeat) {
         auto t = timers_.scope(Stage::Halo);
         grid_.copyOwnersToGhosts(momentum_.data(), D + 1);
       }
+      // G2P and, particle by particle while its F is in cache, the constitutive update: the stress
+      // and wave speed (and the projection) of the state at the end of this step.
       auto t = timers_.scope(Stage::G2P);
-      if constexpr (Kernel::mls) {
-        transferVelocityToParticles<D, Kernel>(grid_, P_, *mechanics_, dt, momentum_.data());
-      } else {  // linear B-splines: C from the remapped grid velocity (momentum_transfer.hpp)
+      const double* gradientNodes = momentum_.data();
+      if constexpr (!Kernel::mls) {  // linear B-splines: C from the remapped grid velocity (momentum_transfer.hpp)
         remapped_.assign(momentum_.size(), 0.0);
         remapVelocityToGrid<D, Kernel>(grid_, P_, *mechanics_, momentum_.data(), remapped_.data());
         grid_.sumGhostsToOwners(remapped_.data(), D + 1);
         updateGridVelocity<D>(grid_, scene_, Vec<D>::Zero(), 0.0, remapped_.data());
         grid_.copyOwnersToGhosts(remapped_.data(), D + 1);
-        transferVelocityToParticles<D, Kernel>(grid_, P_, *mechanics_, dt, momentum_.data(), remapped_.data());
+        gradientNodes = remapped_.data();
       }
+      updateStress(dt, [&](auto& update) {
+        transferVelocityToParticles<D, Kernel>(grid_, P_, *mechanics_, dt, momentum_.data(), gradientNodes, update);
+      });
     }
   });
   time_ += dt;
@@ -392,7 +399,6 @@ void Simulation<D>::step(double dt, bool syncHeat) {
   if (mechanics_) {
     migrationPeers_ = distribute();
     maybeRebalance();
-    updateStress(dt);
   }
 }
 
@@ -406,17 +412,18 @@ bool Simulation<D>::heatDue(double dt, bool sync) {
 }
 
 template <int D>
-void Simulation<D>::updateStress(double dt) {
+template <class Sweep>
+void Simulation<D>::updateStress(double dt, Sweep sweep) {
   const bool thermal = scene_.has(Effect::ThermalExpansion) || scene_.has(Effect::PlasticHeating) ||
                        scene_.has(Effect::PhaseChange) || (temperature_ >= 0 && anyTables_);
   // Scenes without couplings run the plain kernel: no temperature lookups in the particle loop.
-  if (thermal) updateStressWith<true>(dt);
-  else updateStressWith<false>(dt);
+  if (thermal) updateStressWith<true>(dt, sweep);
+  else updateStressWith<false>(dt, sweep);
 }
 
 template <int D>
-template <bool Thermal>
-void Simulation<D>::updateStressWith(double dt) {
+template <bool Thermal, class Sweep>
+void Simulation<D>::updateStressWith(double dt, Sweep& sweep) {
   const double* material = P_.data(P_.material);
   const double* mass = P_.data(P_.mass);
   const double* V0 = P_.data(P_.volume0);
@@ -437,24 +444,28 @@ void Simulation<D>::updateStressWith(double dt) {
       m = base;
     }
   };
-  if (returnCase_ >= 0) {
-    auto t = timers_.scope(Stage::Plasticity);
-    // Plastic heating: the elastic energy the projection removed becomes heat on the particle.
-    auto heat = [&](std::size_t p, const Material& m, double removed) {
-      if constexpr (Thermal) {
-        if (heating) {
-          const double q = m.spec->taylor_quinney.value_or(0) * V0[p] * removed;
-          theta[p] += q / (mass[p] * m.spec->specific_heat);
-          dissipated += q;
-        }
+  // Plastic heating: the elastic energy the projection removed becomes heat on the particle.
+  auto heat = [&](std::size_t p, const Material& m, double removed) {
+    if constexpr (Thermal) {
+      if (heating) {
+        const double q = m.spec->taylor_quinney.value_or(0) * V0[p] * removed;
+        theta[p] += q / (mass[p] * m.spec->specific_heat);
+        dissipated += q;
       }
-    };
-    updatePlasticity<D>(materials_, P_, f, at, heat, report, dt);
-  }
-  {
-    auto t = timers_.scope(Stage::Stress);
-    updateElasticStress<D>(materials_, P_, f, at);
-  }
+    }
+  };
+  PlasticityUpdate<D, decltype(at), decltype(heat)> plastic(materials_, P_, f, at, heat, report, dt);
+  ElasticUpdate<D, decltype(at)> elastic(materials_, P_, f, at);
+  const bool sand = returnCase_ >= 0;
+  auto update = [&](std::size_t p) {
+    if (sand) plastic(p);
+    elastic(p);
+  };
+  sweep(update);
+  plastic.finish();
+  elastic.finish();
+  if (sand) timers_.countWithin(Stage::Plasticity, Stage::G2P);
+  timers_.countWithin(Stage::Stress, Stage::G2P);
   double sums[4] = {static_cast<double>(report.elastic), static_cast<double>(report.tip),
                     static_cast<double>(report.projected), dissipated};
   double global[4];
@@ -669,7 +680,11 @@ std::string Simulation<D>::summary() const {
   for (int s = 0; s < static_cast<int>(Stage::Count); ++s)
     os << std::left << std::setw(12) << stageName(static_cast<Stage>(s)) << std::right << std::fixed
        << std::setprecision(3) << std::setw(8) << worst[s] << std::setw(7) << std::setprecision(1)
-       << (total > 0 ? 100 * worst[s] / total : 0) << "%\n";
+       << (total > 0 ? 100 * worst[s] / total : 0) << "%"
+       << (timers_.timedIn(static_cast<Stage>(s)) != static_cast<Stage>(s)
+               ? std::string("  (in ") + stageName(timers_.timedIn(static_cast<Stage>(s))) + ")"
+               : std::string())
+       << "\n";
   const double stepSeconds = total - worst[static_cast<int>(Stage::Output)];
   os << std::defaultfloat << std::setprecision(4) << "steps " << step_ << ", particle-steps " << totalPs
      << ", particle-steps/s " << (stepSeconds > 0 ? totalPs / stepSeconds : 0) << " (" << size_ << " rank(s))\n";
