@@ -179,6 +179,11 @@ struct HeatConduction<D>::Impl {
 
   int material(std::size_t p) const { return static_cast<int>(P.data(P.material)[p]); }
 
+  // The geometry (nodes, numbering, per-particle arrays) was built for this grid and these particles.
+  bool builtFor(const BlockGrid<D>& g) const {
+    return haveGeometry && grid == &g && L == g.localNodes() && O == g.ownedNodes() && np == P.size();
+  }
+
   // ---------------------------------------------------------------------------------------------
   // Geometry: thermal mass, node states, numbering, operator.
   template <class K>
@@ -470,7 +475,7 @@ struct HeatConduction<D>::Impl {
   HeatStepReport step(const BlockGrid<D>& g, double dt, long stepNo, bool moved) {
     HeatStepReport rep;
     double t0 = now();
-    int local = moved || !haveGeometry || grid != &g || L != g.localNodes() || O != g.ownedNodes() || np != P.size();
+    int local = moved || !builtFor(g);
     CALDERA_MPI(MPI_Allreduce(MPI_IN_PLACE, &local, 1, MPI_INT, MPI_MAX, comm));  // every rank alike
     const bool rebuild = local != 0;
     if (rebuild && mode == HeatOperator::Auto) matrixFree = choice < 0 ? rebuilds == 2 : choice == 1;
@@ -695,10 +700,9 @@ struct HeatConduction<D>::Impl {
     std::vector<double> n(L, 0.0);
     const Vec<D>* xp = P.template as<Vec<D>>(P.x);
     const double* tp = P.data(T);
-    const int* block = grid->particleBlock().data();
     Stencil<D, K> st;
     for (std::size_t p = 0; p < np; ++p) {
-      st.compute(*grid, xp[p], block[p]);
+      st.compute(*grid, xp[p], hblock[p]);  // the heat stencil's block, as step() sums it
       for (int s = 0; s < st.size; ++s) n[st.node[s]] += st.weight[s] * mc[p] * (tp[p] - particleLast[p]);
     }
     grid->sumGhostsToOwners(n.data(), 1);
@@ -772,7 +776,7 @@ double HeatConduction<D>::thermalEnergy() const {
 }
 
 template <int D>
-HeatHistory HeatConduction<D>::history() const {
+HeatHistory HeatConduction<D>::history(bool moved) const {
   const Impl& m = *impl_;
   HeatHistory h;
   h.last_dt = m.lastDt;
@@ -781,7 +785,9 @@ HeatHistory HeatConduction<D>::history() const {
   h.operator_probes = m.rebuilds;
   h.cost_assembled = m.costAssembled;
   h.cost_matrix_free = m.costShell;
-  int nodal = m.haveGeometry && (m.stateValid || m.incrementValid) ? 1 : 0;
+  // After particles moved (a mechanics step since the last solve re-activated the grid and sorted
+  // them) the nodal state belongs to a geometry that is gone, and the next advance() rebuilds anyway.
+  int nodal = !moved && m.builtFor(*m.grid) && (m.stateValid || m.incrementValid) ? 1 : 0;
   CALDERA_MPI(MPI_Allreduce(MPI_IN_PLACE, &nodal, 1, MPI_INT, MPI_MIN, m.comm));
   h.nodal = nodal != 0;
   if (!h.nodal) return h;

@@ -58,10 +58,11 @@ class HeatConduction {
   double thermalEnergy() const;
 
   // The state carried to the next step, gathered on rank 0 (nodes ascending; other ranks get the
-  // scalars only). Collective. restoreHistory() takes it on every rank (all nodes); the nodal part
-  // is used by the first advance() if that one does not move the particles, as the uninterrupted
-  // run would have reused it.
-  HeatHistory history() const;
+  // scalars only). Collective. `moved`: whether particles moved since the last advance() (what the
+  // next advance() will be told); the nodal part is stored only when they did not. restoreHistory()
+  // takes it on every rank (all nodes); the nodal part is used by the first advance() if that one
+  // does not move the particles, as the uninterrupted run would have reused it.
+  HeatHistory history(bool moved) const;
   void restoreHistory(const HeatHistory& h);
 
   // For tests and benchmarks. Builds the geometry for `grid` (as advance() with moved = true would)

@@ -21,6 +21,7 @@ void writeHeatHistory(MPI_Comm comm, hid_t file, const std::string& path, const 
   h5::writeAttribute(group, "plastic_heat", h.plastic_heat, path);
   h5::writeAttribute(group, "heat_lag", h.heat_lag, path);
   h5::writeAttribute(group, "heat_lag_steps", h.heat_lag_steps, path);
+  if (!h.nodal) return;  // a moving scene's checkpoint: no nodal state (HDF5 has no empty contiguous dataset)
   const hsize_t mine = rank == 0 ? hsize_t(rows) : 0;
   const std::vector<hsize_t> shape{hsize_t(rows)};
   h5::writeRows(group, "node", shape, 0, mine, h.node.data(), path);
@@ -44,6 +45,7 @@ HeatHistory readHeatHistory(MPI_Comm, hid_t file, const std::string& path) {
   h.plastic_heat = h5::readDoubleAttribute(group, "plastic_heat", path);
   h.heat_lag = h5::readDoubleAttribute(group, "heat_lag", path);
   h.heat_lag_steps = h5::readIntAttribute(group, "heat_lag_steps", path);
+  if (!h.nodal) return h;
   h5::Id node = h5::openDataset(group, "node", path);
   const std::vector<hsize_t> shape = h5::shape(node, path);
   if (shape.size() != 1) throw InputError(where + "heat/node is not one-dimensional (damaged file)");

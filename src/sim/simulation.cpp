@@ -546,7 +546,7 @@ template <int D>
 void Simulation<D>::checkpoint(const std::string& path) const {
   CheckpointState state{time_, step_, lastDt_, frame_, std::nullopt};
   if (heat_) {
-    state.heat = heat_->history();
+    state.heat = heat_->history(mechanics_.has_value());  // mechanics moves particles after every solve
     state.heat->plastic_heat = plasticHeat_;
     state.heat->heat_lag = heatLag_;
     state.heat->heat_lag_steps = heatLagSteps_;

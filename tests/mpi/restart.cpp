@@ -66,21 +66,22 @@ Scene sand(const std::string& partitioner = "sfc", int seed = 1) {
 }
 
 // Heat only: a FLIP body at 600 K on a 300 K floor, BDF2 (nodal FLIP state, BDF2 history).
-Scene heatOnly() {
-  return parseScene("dimension: 2\n"
-                    "domain: {lower: [0, 0], upper: [1, 0.5], dx: 0.02}\n"
-                    "time: {end: 1.0, frames: 1, dt_max: 0.05}\n"
-                    "effects: [heat]\n"
-                    "materials:\n"
-                    "  - {name: rock, model: fixed_corotated, density: 2000, youngs_modulus: 1.0e6, poisson_ratio: 0.3, specific_heat: 800, conductivity: 400}\n"
-                    "bodies:\n"
-                    "  - {shape: box, lower: [0.2, 0.02], upper: [0.6, 0.3], material: rock, temperature: 600}\n"
-                    "boundaries:\n"
-                    "  y_lower: {temperature: 300}\n"
-                    "heat: {integrator: bdf2, transfer: flip, dt: 0.05}\n"
-                    "output: {write: false}\n",
-                    "restart-heat");
+std::string heatOnlyText() {
+  return "dimension: 2\n"
+         "domain: {lower: [0, 0], upper: [1, 0.5], dx: 0.02}\n"
+         "time: {end: 1.0, frames: 1, dt_max: 0.05}\n"
+         "effects: [heat]\n"
+         "materials:\n"
+         "  - {name: rock, model: fixed_corotated, density: 2000, youngs_modulus: 1.0e6, poisson_ratio: 0.3, specific_heat: 800, conductivity: 400}\n"
+         "bodies:\n"
+         "  - {shape: box, lower: [0.2, 0.02], upper: [0.6, 0.3], material: rock, temperature: 600}\n"
+         "boundaries:\n"
+         "  y_lower: {temperature: 300}\n"
+         "heat: {integrator: bdf2, transfer: flip, dt: 0.05}\n"
+         "output: {write: false}\n";
 }
+
+Scene heatOnly() { return parseScene(heatOnlyText(), "restart-heat"); }
 
 // Coupled: the sand scene hot on a cold floor, with plastic heating and BDF2.
 Scene coupled() {
@@ -90,10 +91,9 @@ Scene coupled() {
   swap("friction_angle_deg: 33}", "friction_angle_deg: 33, specific_heat: 800, conductivity: 400, taylor_quinney: 0.9}");
   swap("velocity: [0.5, -2.0]}", "velocity: [0.5, -2.0], temperature: 600}");
   swap("  y_lower: {type: sticky}", "  y_lower: {type: sticky, temperature: 300}");
-  // Heat every step. (With every: 3, so that heat's lag crosses the checkpoint, the 1-rank runs
-  // differed at 1e-16 K in some runs and not in others: not yet understood, see docs/heat.md.)
+  // Heat every 3 mechanics steps: the checkpoint after step 10 falls one step into heat's lag.
   // A fixed operator: auto chooses by wall-clock time, which two separate runs need not share.
-  text += "heat: {integrator: bdf2, transfer: blend, flip_blend: 0.9, every: 1, operator: assembled}\n";
+  text += "heat: {integrator: bdf2, transfer: blend, flip_blend: 0.9, every: 3, operator: assembled}\n";
   return parseScene(text, "restart-coupled");
 }
 
@@ -472,6 +472,21 @@ TEST(Restart, HeatTablesAreAContinuation) {
   s.materials[0].tables["conductivity"] = {{300, 600}, {100.0, 400.0}};
   s.materials[0].tables["specific_heat"] = {{300, 450, 600}, {600.0, 1000.0, 800.0}};
   heatRestart(s, "heat tables");
+}
+
+// Phase change acts on theta_p after each heat solve, so the checkpoint's nodal FLIP state folds in
+// a non-zero P2G of what it did, with linear heat on the quadratic grid's blocks (the heat stencil's
+// base node may sit in the next block).
+TEST(Restart, HeatPhaseChangeIsAContinuation) {
+  ASSERT_EQ(sizeOf(PETSC_COMM_WORLD), 2) << "run on 2 ranks";
+  std::string text = heatOnlyText();
+  auto swap = [&](const std::string& a, const std::string& b) { text.replace(text.find(a), a.size(), b); };
+  swap("effects: [heat]", "effects: [heat, phase_change]");
+  swap("conductivity: 400}", "conductivity: 400, melting_temperature: 560, latent_heat: 2.0e4}");
+  const Scene s = parseScene(text, "restart-heat-phase");
+  ASSERT_EQ(s.kernel, KernelOrder::Quadratic);
+  ASSERT_EQ(s.heat.kernel, KernelOrder::Linear);
+  heatRestart(s, "heat with phase change");
 }
 
 TEST(Restart, CoupledHeatIsAContinuation) {
