@@ -71,12 +71,11 @@ struct HeatConduction<D>::Impl {
   HeatOperator mode = HeatOperator::Auto;
   bool matrixFree = false;  // the operator of the current geometry
   bool shellIsA = false;    // A is the MATSHELL
-  // heat.operator = auto: the first moving rebuilds probe both operators (rebuild 1 assembled,
-  // rebuild 2 matrix-free, timed over the whole step and maxed over ranks); the cheaper one is
-  // kept from then on (-1: not decided yet). A grid that does not change keeps its assembled
-  // matrix, which no shell can beat.
-  int choice = -1, rebuilds = 0;
-  double costAssembled = 0, costShell = 0;
+  // heat.operator = auto: each solve that builds its operator takes the one predicted cheaper from
+  // the running measurement (operator_choice.hpp). A grid that does not change keeps the operator
+  // it was built with (assembled, no shell can beat a reused matrix and preconditioner).
+  OperatorChoice chooser;
+  double operatorSeconds = 0;  // this step's build of the operator and its values
   long solvesWith[2] = {0, 0};  // solves of this run with the assembled operator, the shell
 
   // What the current geometry was built for.
@@ -327,8 +326,10 @@ struct HeatConduction<D>::Impl {
       for (std::size_t i = 0; i < O; ++i) lift[i] = state[i] == kFree ? work[i] : 0.0;
     }
 
+    const double t = now();
     if (matrixFree) buildShell();
     else assemble<K>();
+    operatorSeconds += now() - t;
     haveGeometry = true;
   }
 
@@ -478,11 +479,13 @@ struct HeatConduction<D>::Impl {
     int local = moved || !builtFor(g);
     CALDERA_MPI(MPI_Allreduce(MPI_IN_PLACE, &local, 1, MPI_INT, MPI_MAX, comm));  // every rank alike
     const bool rebuild = local != 0;
-    if (rebuild && mode == HeatOperator::Auto) matrixFree = choice < 0 ? rebuilds == 2 : choice == 1;
     // Tables: the coefficients follow theta_p, so an unmoved grid rebuilds the operator on the same
     // nodes and numbering; the nodal state (FLIP, BDF2's increment) stays valid.
-    if (rebuild || kappaVaries || cVaries) geometry<K>(g);
-    rep.reassembled = rebuild || kappaVaries || cVaries;
+    const bool build = rebuild || kappaVaries || cVaries;
+    if (build && mode == HeatOperator::Auto) matrixFree = chooser.next() == OperatorChoice::MatrixFree;
+    operatorSeconds = 0;
+    if (build) geometry<K>(g);
+    rep.reassembled = build;
     if (rebuild) incrementValid = stateValid = false;
     if (pendingRestore && !moved && restored.nodal) takeRestoredNodes(P.data(T));
     pendingRestore = false;
@@ -547,7 +550,9 @@ struct HeatConduction<D>::Impl {
     }
     rep.unknowns = static_cast<int>(nGlobal);
     if (nGlobal > 0) {
+      const double tc = now();
       setCoefficients(cM, cH, dt);
+      operatorSeconds += now() - tc;
       PetscScalar *bv, *xv;
       CALDERA_PETSC(VecGetArray(b, &bv));
       CALDERA_PETSC(VecGetArray(x, &xv));
@@ -642,7 +647,7 @@ struct HeatConduction<D>::Impl {
     rep.clipped = cVaries ? limitEnthalpies<K>(g, start, bounds, tp)
                           : limitTemperatures<D, K>(comm, g, xp, block, np, mc.data(), fixedT.data(), bounds[0],
                                                     bounds[1], tp, work).clipped;
-    if (rebuild && mode == HeatOperator::Auto && choice < 0) measureOperator(now() - t0);
+    if (build && mode == HeatOperator::Auto && nGlobal > 0) measureOperator(rep);
     rep.matrix_free = matrixFree;
     particleLast.assign(tp, tp + np);
     nodalState.assign(thetaNew.begin(), thetaNew.begin() + O);
@@ -676,14 +681,12 @@ struct HeatConduction<D>::Impl {
     return lim.clipped;
   }
 
-  void measureOperator(double seconds) {
-    CALDERA_MPI(MPI_Allreduce(MPI_IN_PLACE, &seconds, 1, MPI_DOUBLE, MPI_MAX, comm));
-    if (rebuilds == 1) costAssembled = seconds;
-    if (rebuilds == 2) {
-      costShell = seconds;
-      choice = costShell < costAssembled ? 1 : 0;
-    }
-    ++rebuilds;
+  // The solve's cost split as the choice predicts it: paid once per build (operator, values, PC
+  // set-up) and per iteration. Maxed over ranks, so that every rank makes the same next choice.
+  void measureOperator(const HeatStepReport& r) {
+    double c[2] = {operatorSeconds + r.setup_seconds, r.solve_seconds / std::max(r.iterations, 1)};
+    CALDERA_MPI(MPI_Allreduce(MPI_IN_PLACE, c, 2, MPI_DOUBLE, MPI_MAX, comm));
+    chooser.record(matrixFree ? OperatorChoice::MatrixFree : OperatorChoice::Assembled, c[0], c[1], r.iterations);
   }
 
   std::int64_t globalNode(std::size_t i) const {
@@ -781,10 +784,7 @@ HeatHistory HeatConduction<D>::history(bool moved) const {
   HeatHistory h;
   h.last_dt = m.lastDt;
   h.have_history = m.haveHistory;
-  h.operator_choice = m.choice;
-  h.operator_probes = m.rebuilds;
-  h.cost_assembled = m.costAssembled;
-  h.cost_matrix_free = m.costShell;
+  h.operator_choice = m.chooser;
   // After particles moved (a mechanics step since the last solve re-activated the grid and sorted
   // them) the nodal state belongs to a geometry that is gone, and the next advance() rebuilds anyway.
   int nodal = !moved && m.builtFor(*m.grid) && (m.stateValid || m.incrementValid) ? 1 : 0;
@@ -824,10 +824,7 @@ void HeatConduction<D>::restoreHistory(const HeatHistory& h) {
   Impl& m = *impl_;
   m.lastDt = h.last_dt;
   m.haveHistory = h.have_history;
-  m.choice = static_cast<int>(h.operator_choice);
-  m.rebuilds = static_cast<int>(h.operator_probes);
-  m.costAssembled = h.cost_assembled;
-  m.costShell = h.cost_matrix_free;
+  m.chooser = h.operator_choice;
   m.restored = h;
   m.pendingRestore = true;
 }
@@ -856,10 +853,15 @@ std::string HeatConduction<D>::operatorSummary() const {
   os << std::setprecision(3);
   if (m.mode == HeatOperator::Assembled) os << "assembled (heat.operator)";
   else if (m.mode == HeatOperator::MatrixFree) os << "matrix_free (heat.operator)";
-  else if (m.choice < 0) os << "auto: assembled (" << (m.rebuilds < 2 ? "grid reused, nothing to choose" : "not decided yet") << ")";
-  else
-    os << "auto: " << (m.choice == 1 ? "matrix_free" : "assembled") << " (measured per moving solve: assembled "
-       << 1e3 * m.costAssembled << " ms, matrix_free " << 1e3 * m.costShell << " ms)";
+  else {
+    const OperatorChoice& c = m.chooser;
+    os << "auto: per solve from running measurements";
+    if (c.cost[OperatorChoice::MatrixFree].measuredAt < 0) os << " (fewer than two operator builds: nothing measured against)";
+    else
+      os << " (last measured: assembled " << 1e3 * c.cost[0].fixed << " ms + " << 1e3 * c.cost[0].perIteration
+         << " ms per iteration, matrix_free " << 1e3 * c.cost[1].fixed << " ms + " << 1e3 * c.cost[1].perIteration
+         << " ms per iteration; last solve " << c.lastIterations << " iterations)";
+  }
   os << "; solves: " << m.solvesWith[0] << " assembled, " << m.solvesWith[1] << " matrix_free";
   return os.str();
 }

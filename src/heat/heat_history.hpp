@@ -2,6 +2,8 @@
 // depend on the rank count (nodes by global lattice index), so that a checkpoint can hold it and a
 // restart continues the run bit for bit (docs/heat.md, "Restart").
 #pragma once
+#include "heat/operator_choice.hpp"
+
 #include <cstdint>
 #include <vector>
 
@@ -11,8 +13,7 @@ struct HeatHistory {
   // The solver (HeatConduction::history / restoreHistory).
   double last_dt = 0;         // the last heat step (BDF2's step ratio)
   bool have_history = false;  // a step was taken: BDF2 may use theta^{n-1}
-  std::int64_t operator_choice = -1, operator_probes = 0;  // heat.operator = auto: -1 undecided,
-  double cost_assembled = 0, cost_matrix_free = 0;         // 0 assembled, 1 matrix-free; s per solve
+  OperatorChoice operator_choice;  // heat.operator = auto: the running measurement
   bool nodal = false;         // the nodal state below is valid (an unchanged grid reuses it)
   std::vector<std::int64_t> node;         // global lattice node index, ascending
   std::vector<double> theta, increment;   // per node: FLIP's theta^{n+1} (other effects' changes

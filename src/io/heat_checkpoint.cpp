@@ -4,6 +4,9 @@
 #include "io/hdf5_file.hpp"
 
 namespace caldera {
+namespace {
+const char* const kOperatorNames[2] = {"assembled", "matrix_free"};  // OperatorChoice's order
+}  // namespace
 
 void writeHeatHistory(MPI_Comm comm, hid_t file, const std::string& path, const HeatHistory& h) {
   int rank = 0;
@@ -14,10 +17,15 @@ void writeHeatHistory(MPI_Comm comm, hid_t file, const std::string& path, const 
   h5::writeAttribute(group, "last_dt", h.last_dt, path);
   h5::writeAttribute(group, "have_history", std::int64_t(h.have_history), path);
   h5::writeAttribute(group, "nodal", std::int64_t(h.nodal), path);
-  h5::writeAttribute(group, "operator_choice", h.operator_choice, path);
-  h5::writeAttribute(group, "operator_probes", h.operator_probes, path);
-  h5::writeAttribute(group, "cost_assembled", h.cost_assembled, path);
-  h5::writeAttribute(group, "cost_matrix_free", h.cost_matrix_free, path);
+  const OperatorChoice& c = h.operator_choice;
+  h5::writeAttribute(group, "operator_decisions", std::int64_t(c.decisions), path);
+  h5::writeAttribute(group, "operator_last_iterations", std::int64_t(c.lastIterations), path);
+  for (int op : {OperatorChoice::Assembled, OperatorChoice::MatrixFree}) {
+    const std::string name = kOperatorNames[op];
+    h5::writeAttribute(group, name + "_fixed", c.cost[op].fixed, path);
+    h5::writeAttribute(group, name + "_per_iteration", c.cost[op].perIteration, path);
+    h5::writeAttribute(group, name + "_measured_at", std::int64_t(c.cost[op].measuredAt), path);
+  }
   h5::writeAttribute(group, "plastic_heat", h.plastic_heat, path);
   h5::writeAttribute(group, "heat_lag", h.heat_lag, path);
   h5::writeAttribute(group, "heat_lag_steps", h.heat_lag_steps, path);
@@ -38,10 +46,15 @@ HeatHistory readHeatHistory(MPI_Comm, hid_t file, const std::string& path) {
   h.last_dt = h5::readDoubleAttribute(group, "last_dt", path);
   h.have_history = h5::readIntAttribute(group, "have_history", path) != 0;
   h.nodal = h5::readIntAttribute(group, "nodal", path) != 0;
-  h.operator_choice = h5::readIntAttribute(group, "operator_choice", path);
-  h.operator_probes = h5::readIntAttribute(group, "operator_probes", path);
-  h.cost_assembled = h5::readDoubleAttribute(group, "cost_assembled", path);
-  h.cost_matrix_free = h5::readDoubleAttribute(group, "cost_matrix_free", path);
+  OperatorChoice& c = h.operator_choice;
+  c.decisions = static_cast<long>(h5::readIntAttribute(group, "operator_decisions", path));
+  c.lastIterations = static_cast<int>(h5::readIntAttribute(group, "operator_last_iterations", path));
+  for (int op : {OperatorChoice::Assembled, OperatorChoice::MatrixFree}) {
+    const std::string name = kOperatorNames[op];
+    c.cost[op].fixed = h5::readDoubleAttribute(group, name + "_fixed", path);
+    c.cost[op].perIteration = h5::readDoubleAttribute(group, name + "_per_iteration", path);
+    c.cost[op].measuredAt = static_cast<long>(h5::readIntAttribute(group, name + "_measured_at", path));
+  }
   h.plastic_heat = h5::readDoubleAttribute(group, "plastic_heat", path);
   h.heat_lag = h5::readDoubleAttribute(group, "heat_lag", path);
   h.heat_lag_steps = h5::readIntAttribute(group, "heat_lag_steps", path);

@@ -494,5 +494,37 @@ TEST(Restart, CoupledHeatIsAContinuation) {
   heatRestart(coupled(), "coupled");
 }
 
+// heat.operator = auto: the running measurement that picks each solve's operator is in the
+// checkpoint, so a restarted run decides from it instead of probing again. (Its choices follow
+// wall-clock time, so the runs themselves need not be bitwise.)
+TEST(Restart, AutoOperatorMeasurementIsCheckpointed) {
+  ASSERT_EQ(sizeOf(PETSC_COMM_WORLD), 2) << "run on 2 ranks";
+  TempDir dir;
+  ASSERT_FALSE(dir.path.empty());
+  std::string text = sandText("sfc");
+  auto swap = [&](const std::string& a, const std::string& b) { text.replace(text.find(a), a.size(), b); };
+  swap("effects: [mechanics, gravity, plasticity]", "effects: [mechanics, gravity, plasticity, heat]");
+  swap("friction_angle_deg: 33}", "friction_angle_deg: 33, specific_heat: 800, conductivity: 400}");
+  swap("velocity: [0.5, -2.0]}", "velocity: [0.5, -2.0], temperature: 600}");
+  swap("  y_lower: {type: sticky}", "  y_lower: {type: sticky, temperature: 300}");
+  text += "heat: {every: 2, operator: auto}\n";
+  const Scene scene = parseScene(text, "restart-auto");
+  const auto measured = [](const std::string& summary) {
+    const std::size_t a = summary.find("(last measured"), b = summary.find("; solves");
+    return a == std::string::npos || b == std::string::npos ? std::string() : summary.substr(a, b - a);
+  };
+  std::string before;
+  {
+    Simulation<2> sim(PETSC_COMM_WORLD, scene);
+    for (int s = 0; s < 10; ++s) sim.step(sim.stableTimeStep());
+    sim.checkpoint(dir.path + "/auto.h5");
+    before = measured(sim.summary());
+  }
+  Simulation<2> restored(PETSC_COMM_WORLD, scene, dir.path + "/auto.h5");
+  if (rankOf(PETSC_COMM_WORLD) == 0) std::printf("measured at the checkpoint: %s\n", before.c_str());
+  EXPECT_FALSE(before.empty()) << "5 solves measured both operators";
+  EXPECT_EQ(measured(restored.summary()), before);
+}
+
 }  // namespace
 }  // namespace caldera

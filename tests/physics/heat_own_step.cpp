@@ -90,7 +90,7 @@ TEST(HeatOwnStep, AutoOperatorMatchesAssembled) {
     const std::string summary = sim.summary();
     std::printf("%s: %s", op, summary.substr(summary.find("heat:")).c_str());
     if (std::string(op) == "auto") EXPECT_NE(summary.find("operator auto: "), std::string::npos) << summary;
-    if (std::string(op) == "auto") EXPECT_NE(summary.find("measured per moving solve"), std::string::npos) << summary;
+    if (std::string(op) == "auto") EXPECT_NE(summary.find("per solve from running measurements (last measured: assembled"), std::string::npos) << summary;
     // Every solve is counted under the operator it used: all of them for a fixed heat.operator.
     long assembled = -1, shell = -1;
     const std::size_t at = summary.find("; solves: ");
