@@ -155,20 +155,8 @@ struct HeatConduction<D>::Impl {
       estimateAffineGradients<D, K>(g, particleView(), geo.M, geo.state, tp, P.template as<Vec<D>>(gradT), work);
     const Vec<D>* gp = gradT >= 0 ? P.template as<Vec<D>>(gradT) : nullptr;
     const std::array<double, 2> bounds = temperatureBounds(comm, setup.heat, setup.walls, geo.np, geo.mc.data(), tp);
-    Stencil<D, K> st;
-    work.assign(geo.L * C, 0.0);
-    for (std::size_t p = 0; p < geo.np; ++p) {
-      st.compute(g, xp[p], block[p]);
-      for (int s = 0; s < st.size; ++s) {
-        double* n = work.data() + static_cast<std::size_t>(st.node[s]) * C;
-        // Affine: theta_p + grad theta_p . (x_i - x_p). sum_i N_i (x_i - x_p) = 0, so the energy
-        // sum_i M_i theta_i is sum_p m c theta_p whatever the gradients are.
-        const double t = persistent ? tp[p] - particleLast[p] : gp ? tp[p] + gp[p].dot(st.offset[s]) : tp[p];
-        n[0] += st.weight[s] * geo.mc[p] * t;
-        if (historyFromParticles) n[1] += st.weight[s] * geo.mc[p] * tprev[p];
-      }
-    }
-    g.sumGhostsToOwners(work.data(), C);
+    energyToGrid<D, K>(g, particleView(), tp, persistent ? particleLast.data() : nullptr, gp,
+                       historyFromParticles ? tprev : nullptr, work);
     theta.assign(geo.L, 0.0);
     std::vector<double> thetaPrev(bdf2 ? geo.O : 0);
     for (std::size_t i = 0; i < geo.O; ++i)
@@ -229,42 +217,9 @@ struct HeatConduction<D>::Impl {
     }
     g.copyOwnersToGhosts(work.data(), 2);
 
-    // G2P: blend of FLIP (theta_p += sum N (theta^{n+1} - theta^n)) and PIC (sum N theta^{n+1}).
-    // Affine also sets the gradient sum grad Phi_i (theta_i - theta_p) with the operator's grad Phi
-    // (MLS, or the hat gradient for linear); subtracting theta_p makes nodes outside the body
-    // (inactive) count as theta_p instead of 0.
-    double* tprevW = Tprev >= 0 ? P.data(Tprev) : nullptr;
-    Vec<D>* gw = gradT >= 0 ? P.template as<Vec<D>>(gradT) : nullptr;
     const std::vector<double> start = cVaries ? std::vector<double>(tp, tp + geo.np) : std::vector<double>();
-    for (std::size_t p = 0; p < geo.np; ++p) {
-      st.compute(g, xp[p], block[p]);
-      double pic = 0, inc = 0, wsum = 0;
-      for (int s = 0; s < st.size; ++s) {
-        const int i = st.node[s];
-        if (geo.state[i] == kInactive) continue;
-        const double w = st.weight[s];
-        pic += w * work[2 * i + 1];
-        inc += w * (work[2 * i + 1] - work[2 * i]);
-        wsum += w;
-      }
-      if (tprevW) tprevW[p] = tp[p];
-      if (!std::isnan(geo.fixedT[p])) {
-        tp[p] = geo.fixedT[p];
-        if (gw) gw[p].setZero();
-        continue;
-      }
-      if (!(wsum > 0)) {  // no thermal mass around (c = 0): keep the temperature
-        if (gw) gw[p].setZero();
-        continue;
-      }
-      tp[p] = flipWeight * (tp[p] + inc) + (1 - flipWeight) * pic / wsum;
-      if (gw) {
-        Vec<D> grad = Vec<D>::Zero();
-        for (int s = 0; s < st.size; ++s)
-          if (geo.state[st.node[s]] != kInactive) grad += (work[2 * st.node[s] + 1] - tp[p]) * st.gradient[s];
-        gw[p] = grad;
-      }
-    }
+    temperatureToParticles<D, K>(g, particleView(), geo.state, work.data(), flipWeight, tp,
+                                 Tprev >= 0 ? P.data(Tprev) : nullptr, gradT >= 0 ? P.template as<Vec<D>>(gradT) : nullptr);
     rep.clipped = cVaries ? limitEnthalpies<K>(g, start, bounds, tp)
                           : limitTemperatures<D, K>(comm, g, xp, block, geo.np, geo.mc.data(), geo.fixedT.data(), bounds[0],
                                                     bounds[1], tp, work).clipped;
