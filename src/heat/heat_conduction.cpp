@@ -13,10 +13,7 @@
 #include "heat/heat_coefficients.hpp"
 #include "heat/heat_geometry.hpp"
 #include "heat/heat_integrator.hpp"
-#include "heat/heat_operator.hpp"
 #include "heat/heat_solver.hpp"
-#include "heat/heat_stencil.hpp"
-#include "heat/heat_stiffness.hpp"
 #include "heat/heat_transfer.hpp"
 #include "heat/temperature_limiter.hpp"
 #include "transfer/stencil.hpp"
@@ -27,7 +24,6 @@
 #include <array>
 #include <cmath>
 #include <iomanip>
-#include <limits>
 #include <sstream>
 
 namespace caldera {

@@ -62,8 +62,6 @@ class HeatSolver {
   HeatSolver(const HeatSolver&) = delete;
   HeatSolver& operator=(const HeatSolver&) = delete;
 
-  bool shell() const { return shellIsA; }
-
   // The COO pattern [H pairs..., mass diagonal of owned free rows] and H's values.
   template <class K>
   void assemble(const HeatGeometry<D>& g, const Particles<D>& P) {
