@@ -78,19 +78,35 @@ template <int D> Mat<D>* field(Simulation<D>& s, const char* name) {
 }
 template <int D> const double* ids(Simulation<D>& s) { return s.particles().data(s.particles().id); }
 
-// A layer of glass beads with μ(I) friction, 0.05 m deep and 0.8 m long, on a sticky floor under
-// gravity tilted by `degrees` (Jop, Forterre & Pouliquen 2006's μ_s, μ_2, I_0, d, ρ_s).
-inline Scene inclineScene(double degrees, const std::string& name) {
-  const double th = degrees * M_PI / 180, g = 9.81;
-  const std::string yaml =
-      "dimension: 2\ndomain: {lower: [0, 0], upper: [1, 0.12], dx: 0.01}\nkernel: quadratic\n"
-      "time: {end: 1.0, cfl: 0.5, dt_max: 2.0e-4}\neffects: [mechanics, gravity, plasticity]\n"
-      "gravity: " + yamlVector({g * std::sin(th), -g * std::cos(th)}) + "\n"
-      "materials:\n  - {name: sand, model: unilateral_quartic, density: 1600, youngs_modulus: 1.0e6, poisson_ratio: 0.3, "
-      "friction_law: mu_of_I, mu_s: 0.382, mu_2: 0.643, I_0: 0.279, grain_diameter: 5.3e-4, grain_density: 2450}\n"
-      "bodies:\n  - {shape: box, lower: [0.1, 0.02], upper: [0.9, 0.07], material: sand, particles_per_cell: 4}\n"
-      "boundaries: {default: {type: separating}, y_lower: {type: sticky}}\noutput: {write: false}\n";
-  return parseScene(yaml, name);
+// The incline's set-up: grid, grains and stiffness (the defaults: the incline tests' scene).
+struct InclineSetup {
+  double dx = 0.01;                // m; the layer starts on the floor's wall plane, 2 dx up
+  double depth = 0.05;             // m
+  double length = 0.8;             // m, from x = 0.1; the domain ends 0.1 m beyond the layer
+  double grain_diameter = 5.3e-4;  // m
+  double youngs_modulus = 1.0e6;   // Pa
+  std::string model = "unilateral_quartic";
+  double cfl = 0.5, dt_max = 2.0e-4;
+};
+
+// A layer of glass beads with μ(I) friction, `depth` deep and `length` long, on a sticky floor under
+// gravity tilted by `degrees` (Jop, Forterre & Pouliquen 2006's μ_s, μ_2, I_0, d, ρ_s), between
+// separating end walls.
+inline Scene inclineScene(double degrees, const std::string& name, const InclineSetup& s = {}) {
+  const double th = degrees * M_PI / 180, g = 9.81, floor = 2 * s.dx;
+  std::ostringstream os;
+  os.precision(17);
+  os << "dimension: 2\ndomain: {lower: [0, 0], upper: [" << s.length + 0.2 << ", " << floor + s.depth + 0.05 << "], dx: " << s.dx
+     << "}\nkernel: quadratic\n"
+     << "time: {end: 1.0, cfl: " << s.cfl << ", dt_max: " << s.dt_max << "}\neffects: [mechanics, gravity, plasticity]\n"
+     << "gravity: " << yamlVector({g * std::sin(th), -g * std::cos(th)}) << "\n"
+     << "materials:\n  - {name: sand, model: " << s.model << ", density: 1600, youngs_modulus: " << s.youngs_modulus
+     << ", poisson_ratio: 0.3, friction_law: mu_of_I, mu_s: 0.382, mu_2: 0.643, I_0: 0.279, grain_diameter: "
+     << s.grain_diameter << ", grain_density: 2450}\n"
+     << "bodies:\n  - {shape: box, lower: " << yamlVector({0.1, floor}) << ", upper: "
+     << yamlVector({0.1 + s.length, floor + s.depth}) << ", material: sand, particles_per_cell: 4}\n"
+     << "boundaries: {default: {type: separating}, y_lower: {type: sticky}}\noutput: {write: false}\n";
+  return parseScene(os.str(), name);
 }
 
 inline double relative(double a, double b, double scale) { return std::abs(a - b) / scale; }
