@@ -1,0 +1,122 @@
+// μ(I) sand flowing down an incline at θ = 26° (μ_s < tan θ < μ_2) has Bagnold's profile (GDR MiDi
+// 2004): tan θ = μ(I) fixes I = I_θ at every depth, so γ̇ = (I_θ/d) √(p/ρ_s) with
+// p = ρ g cos θ (h − z), and u(z) = (2/3) (I_θ/d) √(ρ g cos θ/ρ_s) (h^{3/2} − (h − z)^{3/2}).
+// 2D, 1 rank: a layer 5 cm deep (10 cells) of grains of 2 cm (so the flow is steady after 0.3 s),
+// 1.6 m long so that its middle 0.4 m flows steadily and uniformly until t = 0.5 s, before the
+// disturbances from its free ends (about 0.6 m/s upslope, 1 m/s downslope) arrive. On a shorter
+// layer (0.8 m) the middle is stretched along the slope, and the stretching raises |τ|/p above
+// tan θ near the surface: I up to 1.5 I_θ, a nearly linear profile (docs/sand.md).
+// Averaged over t in [0.3, 0.5] s in the middle 0.4 m, in 10 slices of the depth:
+//   - the flow is steady (mean velocity of the two halves of the time window within 3 %) and
+//     uniform (top velocity of the two halves of the window within 2 %);
+//   - u(z)/u(top slice) is Bagnold's to 0.06 (a linear profile is 0.13 off; measured 0.041);
+//   - the particles' own I (plastic rate from the projection, Cauchy pressure) is I_θ to 15 % in
+//     every slice between 0.1 h and 0.8 h (measured −4 % to +11 %; the floor's wall layer and the
+//     top cell are left out);
+//   - the mean velocity is Bagnold's depth average, (3/5) u_B(h), to 10 % (measured −4 %).
+#include "../support/mechanics_scenes.hpp"
+
+#include <gtest/gtest.h>
+#include <petscsys.h>
+
+#include <cmath>
+#include <map>
+#include <vector>
+
+namespace caldera {
+using namespace caldera::testing;
+namespace {
+
+constexpr double kTheta = 26, kMuS = 0.382, kMu2 = 0.643, kI0 = 0.279, kRhoS = 2450, kG = 9.81;
+constexpr int kSlices = 10;
+
+struct Averages {
+  std::vector<double> z, u, I;  // per slice: z/h, downslope velocity, I (sums over frames)
+  double frames = 0, mean[2] = {0, 0}, halves[2] = {0, 0}, top[2] = {0, 0}, bagnoldTop = 0, bagnoldMean = 0;
+};
+
+TEST(InclineBagnold, ProfileIsBagnolds) {
+  InclineSetup setup;
+  setup.dx = 0.005;
+  setup.length = 1.6;
+  setup.grain_diameter = 0.02;
+  setup.youngs_modulus = 1.0e7;  // at 1 MPa the quartic energy's strain tilts the stress (docs/sand.md)
+  Simulation<2> sim(PETSC_COMM_WORLD, inclineScene(kTheta, "incline-bagnold", setup));
+  const double th = kTheta * M_PI / 180, d = setup.grain_diameter;
+  const double I_theta = kI0 * (std::tan(th) - kMuS) / (kMu2 - std::tan(th));  // μ(I_θ) = tan θ
+  const double floor = 2 * setup.dx, center = 0.1 + setup.length / 2, x0 = center - 0.2, x1 = center + 0.2;
+  auto& P = sim.particles();
+  const FieldId plastic = P.find("plastic_strain");
+  std::map<long, double> strainBefore;  // plastic strain by particle id at the previous frame
+  Averages a;
+  a.z.assign(kSlices, 0), a.u.assign(kSlices, 0), a.I.assign(kSlices, 0);
+  const double start = 0.3, end = 0.5, frame = 0.01;
+  double next = start - frame;
+  while (sim.time() < end - 1e-9) {
+    sim.step(std::min(sim.stableTimeStep(), next - sim.time() + 1e-12));
+    if (sim.time() < next - 1e-9) continue;
+    const Vec<2>* x = positions<2>(sim);
+    const Vec<2>* v = velocities<2>(sim);
+    const Mat<2>* F = field<2>(sim, "F");
+    const Mat<2>* tau = field<2>(sim, "stress");
+    const double* strain = P.data(plastic);
+    const double* m = P.data(P.mass);
+    const double* id = ids<2>(sim);
+    const bool measured = next > start - 1e-9;
+    next += frame;
+    double surface = -HUGE_VAL, mass = 0;
+    for (std::size_t i = 0; i < P.size(); ++i)
+      if (x[i](0) > x0 && x[i](0) < x1) surface = std::max(surface, x[i](1)), mass += m[i];
+    const double h = surface + setup.dx / 4 - floor;  // the top row of particles is dx/4 below the surface
+    std::vector<double> z(kSlices, 0), u(kSlices, 0), I(kSlices, 0), n(kSlices, 0);
+    double mean = 0, count = 0, top[2] = {0, 0}, nTop[2] = {0, 0};
+    for (std::size_t i = 0; i < P.size(); ++i) {
+      const long key = std::lround(id[i]);
+      const double before = strainBefore.count(key) ? strainBefore[key] : 0.0;
+      strainBefore[key] = strain[i];
+      if (!(x[i](0) > x0 && x[i](0) < x1) || !measured) continue;
+      const double zh = (x[i](1) - floor) / h;
+      const int k = std::clamp(static_cast<int>(zh * kSlices), 0, kSlices - 1);
+      // I of the projection: γ̇_p = √2 |Δh_p|/Δt (docs/sand.md), p the Cauchy pressure.
+      const double J = F[i].determinant(), p = -0.5 * tau[i].trace() / J;
+      const double rate = std::sqrt(2.0) * (strain[i] - before) / frame;
+      z[k] += zh, u[k] += v[i](0), I[k] += p > 0 ? rate * d * std::sqrt(kRhoS / p) : HUGE_VAL, ++n[k];
+      mean += v[i](0), ++count;
+      if (k == kSlices - 1) top[x[i](0) > center] += v[i](0), ++nTop[x[i](0) > center];
+    }
+    if (!measured) continue;
+    const int half = sim.time() > 0.5 * (start + end) ? 1 : 0;
+    for (int k = 0; k < kSlices; ++k) a.z[k] += z[k] / n[k], a.u[k] += u[k] / n[k], a.I[k] += I[k] / n[k];
+    for (int s = 0; s < 2; ++s) a.top[s] += top[s] / nTop[s];
+    a.mean[half] += mean / count, ++a.halves[half], ++a.frames;
+    // Bagnold's layer of the measured depth and density ρ = mass/(window width · h).
+    const double rho = mass / ((x1 - x0) * h);
+    const double A = (2.0 / 3) * I_theta / d * std::sqrt(rho * kG * std::cos(th) / kRhoS);
+    a.bagnoldTop += A * std::pow(h, 1.5);                      // u_B(h)
+    a.bagnoldMean += 0.6 * A * std::pow(h, 1.5);               // depth average of u_B
+  }
+  ASSERT_GT(a.frames, 10);
+  for (int k = 0; k < kSlices; ++k) a.z[k] /= a.frames, a.u[k] /= a.frames, a.I[k] /= a.frames;
+  const double mean0 = a.mean[0] / a.halves[0], mean1 = a.mean[1] / a.halves[1];
+  const double mean = (a.mean[0] + a.mean[1]) / a.frames, bagnoldMean = a.bagnoldMean / a.frames;
+  std::printf("I_theta %.4f; mean velocity %.4f m/s (t < 0.4 s: %.4f, after: %.4f), Bagnold's %.4f; top, upslope %.4f, "
+              "downslope %.4f m/s\n",
+              I_theta, mean, mean0, mean1, bagnoldMean, a.top[0] / a.frames, a.top[1] / a.frames);
+  EXPECT_LT(std::abs(mean1 - mean0), 0.03 * mean) << "not steady";
+  EXPECT_LT(std::abs(a.top[1] - a.top[0]), 0.02 * (a.top[0] + a.top[1]) / 2) << "not uniform along the slope";
+  EXPECT_LT(std::abs(mean / bagnoldMean - 1), 0.10);
+  // Bagnold's shape at the slices' mean heights, scaled like the measurement by the top slice.
+  const auto shape = [&](double zh) { return 1 - std::pow(1 - zh, 1.5); };
+  std::printf("  z/h    u/u_top  Bagnold  I/I_theta\n");
+  for (int k = 0; k < kSlices; ++k) {
+    const double measuredShape = a.u[k] / a.u[kSlices - 1], bagnold = shape(a.z[k]) / shape(a.z[kSlices - 1]);
+    std::printf("  %.3f  %.4f   %.4f   %.3f\n", a.z[k], measuredShape, bagnold, a.I[k] / I_theta);
+    EXPECT_LT(std::abs(measuredShape - bagnold), 0.06) << "slice " << k;
+    if (a.z[k] > 0.1 && a.z[k] < 0.8) {
+      EXPECT_LT(std::abs(a.I[k] / I_theta - 1), 0.15) << "slice " << k;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace caldera
