@@ -97,11 +97,12 @@ TEST(InclineBagnold, ProfileIsBagnolds) {
   }
   ASSERT_GT(a.frames, 10);
   for (int k = 0; k < kSlices; ++k) a.z[k] /= a.frames, a.u[k] /= a.frames, a.I[k] /= a.frames;
+  for (double& t : a.top) t /= a.frames;
   const double mean0 = a.mean[0] / a.halves[0], mean1 = a.mean[1] / a.halves[1];
   const double mean = (a.mean[0] + a.mean[1]) / a.frames, bagnoldMean = a.bagnoldMean / a.frames;
   std::printf("I_theta %.4f; mean velocity %.4f m/s (t < 0.4 s: %.4f, after: %.4f), Bagnold's %.4f; top, upslope %.4f, "
               "downslope %.4f m/s\n",
-              I_theta, mean, mean0, mean1, bagnoldMean, a.top[0] / a.frames, a.top[1] / a.frames);
+              I_theta, mean, mean0, mean1, bagnoldMean, a.top[0], a.top[1]);
   EXPECT_LT(std::abs(mean1 - mean0), 0.03 * mean) << "not steady";
   EXPECT_LT(std::abs(a.top[1] - a.top[0]), 0.02 * (a.top[0] + a.top[1]) / 2) << "not uniform along the slope";
   EXPECT_LT(std::abs(mean / bagnoldMean - 1), 0.10);
