@@ -27,12 +27,12 @@ namespace caldera {
 using namespace caldera::testing;
 namespace {
 
-constexpr double kTheta = 26, kMuS = 0.382, kMu2 = 0.643, kI0 = 0.279, kRhoS = 2450, kG = 9.81;
+constexpr double kTheta = 26, kG = 9.81;
 constexpr int kSlices = 10;
 
 struct Averages {
   std::vector<double> z, u, I;  // per slice: z/h, downslope velocity, I (sums over frames)
-  double frames = 0, mean[2] = {0, 0}, halves[2] = {0, 0}, top[2] = {0, 0}, bagnoldTop = 0, bagnoldMean = 0;
+  double frames = 0, mean[2] = {0, 0}, halves[2] = {0, 0}, top[2] = {0, 0}, bagnoldMean = 0;
 };
 
 TEST(InclineBagnold, ProfileIsBagnolds) {
@@ -42,8 +42,9 @@ TEST(InclineBagnold, ProfileIsBagnolds) {
   setup.grain_diameter = 0.02;
   setup.youngs_modulus = 1.0e7;  // at 1 MPa the quartic energy's strain tilts the stress (docs/sand.md)
   Simulation<2> sim(PETSC_COMM_WORLD, inclineScene(kTheta, "incline-bagnold", setup));
-  const double th = kTheta * M_PI / 180, d = setup.grain_diameter;
-  const double I_theta = kI0 * (std::tan(th) - kMuS) / (kMu2 - std::tan(th));  // μ(I_θ) = tan θ
+  const MuOfIParameters law = *sim.scene().materials.at(0).mu_of_I;
+  const double th = kTheta * M_PI / 180, d = law.grain_diameter, rho_s = law.grain_density;
+  const double I_theta = law.I_0 * (std::tan(th) - law.mu_s) / (law.mu_2 - std::tan(th));  // μ(I_θ) = tan θ
   const double floor = 2 * setup.dx, center = 0.1 + setup.length / 2, x0 = center - 0.2, x1 = center + 0.2;
   auto& P = sim.particles();
   const FieldId plastic = P.find("plastic_strain");
@@ -80,7 +81,7 @@ TEST(InclineBagnold, ProfileIsBagnolds) {
       // I of the projection: γ̇_p = √2 |Δh_p|/Δt (docs/sand.md), p the Cauchy pressure.
       const double J = F[i].determinant(), p = -0.5 * tau[i].trace() / J;
       const double rate = std::sqrt(2.0) * (strain[i] - before) / frame;
-      z[k] += zh, u[k] += v[i](0), I[k] += p > 0 ? rate * d * std::sqrt(kRhoS / p) : HUGE_VAL, ++n[k];
+      z[k] += zh, u[k] += v[i](0), I[k] += p > 0 ? rate * d * std::sqrt(rho_s / p) : HUGE_VAL, ++n[k];
       mean += v[i](0), ++count;
       if (k == kSlices - 1) top[x[i](0) > center] += v[i](0), ++nTop[x[i](0) > center];
     }
@@ -91,16 +92,15 @@ TEST(InclineBagnold, ProfileIsBagnolds) {
     a.mean[half] += mean / count, ++a.halves[half], ++a.frames;
     // Bagnold's layer of the measured depth and density ρ = mass/(window width · h).
     const double rho = mass / ((x1 - x0) * h);
-    const double A = (2.0 / 3) * I_theta / d * std::sqrt(rho * kG * std::cos(th) / kRhoS);
-    a.bagnoldTop += A * std::pow(h, 1.5);                      // u_B(h)
-    a.bagnoldMean += 0.6 * A * std::pow(h, 1.5);               // depth average of u_B
+    const double A = (2.0 / 3) * I_theta / d * std::sqrt(rho * kG * std::cos(th) / rho_s);
+    a.bagnoldMean += 0.6 * A * std::pow(h, 1.5);  // the depth average of u_B: (3/5) u_B(h)
   }
   ASSERT_GT(a.frames, 10);
   for (int k = 0; k < kSlices; ++k) a.z[k] /= a.frames, a.u[k] /= a.frames, a.I[k] /= a.frames;
   for (double& t : a.top) t /= a.frames;
   const double mean0 = a.mean[0] / a.halves[0], mean1 = a.mean[1] / a.halves[1];
   const double mean = (a.mean[0] + a.mean[1]) / a.frames, bagnoldMean = a.bagnoldMean / a.frames;
-  std::printf("I_theta %.4f; mean velocity %.4f m/s (t < 0.4 s: %.4f, after: %.4f), Bagnold's %.4f; top, upslope %.4f, "
+  std::printf("I_theta %.4f; mean velocity %.4f m/s (first half of the time window %.4f, second %.4f), Bagnold's %.4f; top, upslope %.4f, "
               "downslope %.4f m/s\n",
               I_theta, mean, mean0, mean1, bagnoldMean, a.top[0], a.top[1]);
   EXPECT_LT(std::abs(mean1 - mean0), 0.03 * mean) << "not steady";
