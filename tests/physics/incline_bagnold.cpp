@@ -14,6 +14,8 @@
 //     every slice between 0.1 h and 0.8 h (measured −4 % to +11 %; the floor's wall layer and the
 //     top cell are left out);
 //   - the mean velocity is Bagnold's depth average, (3/5) u_B(h), to 10 % (measured −4 %).
+// At the CFL step of E = 10 MPa (about 1.1e-4 s). Smaller steps give a slower, more linear profile
+// that is not yet steady at 0.5 s (7e-5 s: shape 0.060 off; docs/sand.md): not converged in dt.
 #include "../support/mechanics_scenes.hpp"
 
 #include <gtest/gtest.h>
