@@ -12,6 +12,7 @@
 #include "particles/particles.hpp"
 
 #include <algorithm>
+#include <chrono>
 
 namespace caldera {
 
@@ -33,21 +34,27 @@ class SvdLanes {
     index_[k_++] = p;
     return k_ == kLanes;
   }
-  // Decomposes the waiting particles and calls update(p, l, Fe, svd) for each.
+  // Decomposes the waiting particles and calls update(p, l, Fe, svd) for each. Timed per batch
+  // (two clock reads per kLanes particles, ~1 % of the update) so that the run's summary can say
+  // what the constitutive update costs inside the loop it is fused into.
   template <class Update>
   void flush(Update update) {
     if (k_ == 0) return;
+    const auto start = std::chrono::steady_clock::now();
     for (int l = k_; l < kLanes; ++l) Fe_[l].setIdentity();
     svdLanes<D, kLanes>(Fe_, s_);
     for (int l = 0; l < k_; ++l) update(index_[l], l, Fe_[l], s_[l]);
     k_ = 0;
+    seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   }
+  double seconds() const { return seconds_; }
 
  private:
   Mat<D> Fe_[kLanes];
   Svd<D> s_[kLanes];
   std::size_t index_[kLanes];
   int k_ = 0;
+  double seconds_ = 0;
 };
 
 // The fields the update reads and writes; -1 for those the scene does not have.
@@ -78,6 +85,7 @@ class PlasticityUpdate {
     if (lanes_.push(p)) flush();
   }
   void finish() { flush(); }
+  double seconds() const { return lanes_.seconds(); }  // in flush(): SVD, projection, stress
 
  private:
   void flush() {
@@ -127,6 +135,7 @@ class ElasticUpdate {
     if (lanes_.push(p)) flush();
   }
   void finish() { flush(); }
+  double seconds() const { return lanes_.seconds(); }  // in flush(): SVD and stress
 
  private:
   void flush() {

@@ -388,9 +388,11 @@ void Simulation<D>::step(double dt, bool syncHeat) {
         grid_.copyOwnersToGhosts(remapped_.data(), D + 1);
         gradientNodes = remapped_.data();
       }
-      updateStress(dt, [&](auto& update) {
+      const ConstitutiveSeconds c = updateStress(dt, [&](auto& update) {
         transferVelocityToParticles<D, Kernel>(grid_, P_, *mechanics_, dt, momentum_.data(), gradientNodes, update);
       });
+      if (returnCase_ >= 0) timers_.countWithin(Stage::Plasticity, Stage::G2P, c.plasticity);
+      timers_.countWithin(Stage::Stress, Stage::G2P, c.stress);
     }
   });
   time_ += dt;
@@ -413,17 +415,16 @@ bool Simulation<D>::heatDue(double dt, bool sync) {
 
 template <int D>
 template <class Sweep>
-void Simulation<D>::updateStress(double dt, Sweep sweep) {
+typename Simulation<D>::ConstitutiveSeconds Simulation<D>::updateStress(double dt, Sweep sweep) {
   const bool thermal = scene_.has(Effect::ThermalExpansion) || scene_.has(Effect::PlasticHeating) ||
                        scene_.has(Effect::PhaseChange) || (temperature_ >= 0 && anyTables_);
   // Scenes without couplings run the plain kernel: no temperature lookups in the particle loop.
-  if (thermal) updateStressWith<true>(dt, sweep);
-  else updateStressWith<false>(dt, sweep);
+  return thermal ? updateStressWith<true>(dt, sweep) : updateStressWith<false>(dt, sweep);
 }
 
 template <int D>
 template <bool Thermal, class Sweep>
-void Simulation<D>::updateStressWith(double dt, Sweep& sweep) {
+typename Simulation<D>::ConstitutiveSeconds Simulation<D>::updateStressWith(double dt, Sweep& sweep) {
   const double* material = P_.data(P_.material);
   const double* mass = P_.data(P_.mass);
   const double* V0 = P_.data(P_.volume0);
@@ -464,8 +465,6 @@ void Simulation<D>::updateStressWith(double dt, Sweep& sweep) {
   sweep(update);
   plastic.finish();
   elastic.finish();
-  if (sand) timers_.countWithin(Stage::Plasticity, Stage::G2P);
-  timers_.countWithin(Stage::Stress, Stage::G2P);
   double sums[4] = {static_cast<double>(report.elastic), static_cast<double>(report.tip),
                     static_cast<double>(report.projected), dissipated};
   double global[4];
@@ -476,6 +475,7 @@ void Simulation<D>::updateStressWith(double dt, Sweep& sweep) {
   plasticityReport_.tip = static_cast<Index>(global[1]);
   plasticityReport_.projected = static_cast<Index>(global[2]);
   plasticHeat_ += global[3];
+  return {sand ? plastic.seconds() : 0.0, elastic.seconds()};
 }
 
 template <int D>

@@ -144,8 +144,12 @@ class Simulation {
   void sortParticles();
   // Elastic stress, or return mapping for sand (dt: μ(I)), and the wave speed of the particles that
   // sweep(update) hands to update(p) (G2P in the step, a plain loop at set-up).
-  template <class Sweep> void updateStress(double dt, Sweep sweep);
-  template <bool Thermal, class Sweep> void updateStressWith(double dt, Sweep& sweep);
+  // Seconds the constitutive update spent inside the sweep it is fused into (StageTimers::countWithin).
+  struct ConstitutiveSeconds {
+    double plasticity = 0, stress = 0;
+  };
+  template <class Sweep> ConstitutiveSeconds updateStress(double dt, Sweep sweep);
+  template <bool Thermal, class Sweep> ConstitutiveSeconds updateStressWith(double dt, Sweep& sweep);
   void changePhase();         // latent heat between temperature and the phase buffer
   bool heatDue(double dt, bool sync);  // adds dt to heat's lag; true when heat solves this step
   void writeFrame(int frame);

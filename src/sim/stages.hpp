@@ -47,11 +47,13 @@ class StageTimers {
     double start_;
   };
   Scope scope(Stage s) { return Scope(*this, s); }
-  // A stage that ran inside another's scope (the constitutive update inside G2P): counted as a
-  // call, its time is the enclosing stage's.
-  void countWithin(Stage s, Stage enclosing) {
+  // A stage that ran inside another's scope (the constitutive update inside G2P's loop), timed
+  // there: its seconds move from the enclosing stage to it, so the shares still add up to 100 %.
+  void countWithin(Stage s, Stage enclosing, double seconds) {
     calls_[static_cast<int>(s)] += 1;
     within_[static_cast<int>(s)] = static_cast<int>(enclosing);
+    seconds_[static_cast<int>(s)] += seconds;
+    seconds_[static_cast<int>(enclosing)] -= seconds;
   }
   // The stage whose time includes s (countWithin), or s itself.
   Stage timedIn(Stage s) const { return within_[static_cast<int>(s)] < 0 ? s : static_cast<Stage>(within_[static_cast<int>(s)]); }

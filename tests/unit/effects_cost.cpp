@@ -108,7 +108,7 @@ TEST(Effects, MechanicsOnlyHasNoHeatNoPlasticityNoPetscObjects) {
   EXPECT_EQ(r.calls_of(Stage::Couplings), 0);
   EXPECT_EQ(r.calls_of(Stage::P2G), 5);
   EXPECT_EQ(r.calls_of(Stage::G2P), 5);
-  EXPECT_EQ(r.calls_of(Stage::Stress), 6);  // once at construction, once per step
+  EXPECT_EQ(r.calls_of(Stage::Stress), 5);  // once per step (the set-up update is not a step stage)
   EXPECT_EQ(r.ksp, 0);
   EXPECT_EQ(r.mat, 0);
   EXPECT_EQ(r.vec, 0);
@@ -146,7 +146,7 @@ TEST(Effects, PlasticityOnlyWhereAsked) {
   EXPECT_EQ(sandNoPlasticity.calls_of(Stage::Plasticity), 0);
   const EffectRun sand = run("mechanics, plasticity", true);
   EXPECT_EQ(sand.fields, with(kBase, {"F", "C", "stress", "wave_speed", "plastic_strain", "return_case"}));
-  EXPECT_EQ(sand.calls_of(Stage::Plasticity), 6);
+  EXPECT_EQ(sand.calls_of(Stage::Plasticity), 5);
   EXPECT_EQ(sand.ksp, 0);
   EXPECT_FALSE(sand.hasHeat);
 }
