@@ -4,7 +4,7 @@ name: sand-aspect-3d-inscribed
 kind: sand_collapse
 description: >
   A quarter of a cylinder of radius R0 = 0.1 m and height H0 = 0.1 and 0.3 m (a = H0/R0 =
-  1; 3 listed, not run) stands (along y, against gravity) in the corner of the slip walls x_lower and z_lower (the
+  1 and 3) stands (along y, against gravity) in the corner of the slip walls x_lower and z_lower (the
   symmetry planes of the full cylinder) and collapses onto a floor with Coulomb friction 0.5. The material of sand-aspect:
   StVK-Hencky with Drucker-Prager, E = 10 MPa, nu = 0.3, rho = 1600 kg/m^3, phi = 30 deg with the
   3D inscribed match (alpha = sqrt(2/3) sin(phi)/sqrt(3 + sin(phi)^2) = 0.226). dx = 10 mm
@@ -40,4 +40,4 @@ sweeps:
     cases:
       - {H0: 0.1, time.end: 0.5, domain.upper: [0.4, 0.15, 0.4]}
       # a = 3 (19000 particles) was not run: about 75 min per match on this loaded machine
-      # - {H0: 0.3, time.end: 0.8, domain.upper: [0.6, 0.35, 0.6]}
+      - {H0: 0.3, time.end: 0.8, domain.upper: [0.6, 0.35, 0.6]}
