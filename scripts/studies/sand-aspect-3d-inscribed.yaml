@@ -39,5 +39,4 @@ sweeps:
   - name: rate-independent, inscribed match
     cases:
       - {H0: 0.1, time.end: 0.5, domain.upper: [0.4, 0.15, 0.4]}
-      # a = 3 (19000 particles) was not run: about 75 min per match on this loaded machine
       - {H0: 0.3, time.end: 0.8, domain.upper: [0.6, 0.35, 0.6]}
