@@ -133,6 +133,7 @@ struct HeatConduction<D>::Impl {
     if (rebuild) incrementValid = stateValid = false;
     if (pendingRestore && !moved && restored.nodal) takeRestoredNodes(P.data(T));
     pendingRestore = false;
+    restored = HeatHistory{};  // its global node table is no longer needed
     const bool persistent = stateValid && flipWeight == 1;
 
     const HeatIntegratorStep in = HeatIntegratorStep::of(integrator, dt, lastDt, haveHistory);

@@ -4,7 +4,6 @@
 // state (inactive / free / prescribed) with its prescribed value, the global number of the free
 // nodes (contiguous per rank, ghosts learn it from their owners), and the lifting H_FD theta_D.
 #pragma once
-#include "core/error.hpp"
 #include "core/petsc_check.hpp"
 #include "grid/block_grid.hpp"
 #include "heat/heat_coefficients.hpp"

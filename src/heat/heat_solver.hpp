@@ -240,7 +240,7 @@ class HeatSolver {
   [[noreturn]] void fail(KSPConvergedReason reason, PetscInt its, PetscReal res, long stepNo, double xnorm) {
     PetscInt n = 0;
     const PetscReal* h = nullptr;
-    KSPGetResidualHistory(ksp, &h, &n);
+    CALDERA_PETSC(KSPGetResidualHistory(ksp, &h, &n));
     std::ostringstream os;
     os << "heat solve failed at step " << stepNo << ": ";
     if (reason < 0) os << "KSP reason " << KSPConvergedReasons[reason] << " (" << reason << ")";

@@ -16,7 +16,7 @@
 namespace caldera {
 
 inline constexpr const char* kCheckpointFormat = "caldera-checkpoint";
-inline constexpr int kCheckpointVersion = 1;
+inline constexpr int kCheckpointVersion = 2;  // 2: /heat holds the per-solve operator measurement
 
 // Scalars of the simulation state stored beside the particles.
 struct CheckpointState {

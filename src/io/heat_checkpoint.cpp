@@ -1,6 +1,7 @@
 #include "io/heat_checkpoint.hpp"
 
 #include "core/error.hpp"
+#include "core/petsc_check.hpp"
 #include "io/hdf5_file.hpp"
 
 namespace caldera {
@@ -10,9 +11,9 @@ const char* const kOperatorNames[2] = {"assembled", "matrix_free"};  // Operator
 
 void writeHeatHistory(MPI_Comm comm, hid_t file, const std::string& path, const HeatHistory& h) {
   int rank = 0;
-  MPI_Comm_rank(comm, &rank);
+  CALDERA_MPI(MPI_Comm_rank(comm, &rank));
   long long rows = static_cast<long long>(h.node.size());
-  MPI_Bcast(&rows, 1, MPI_LONG_LONG, 0, comm);
+  CALDERA_MPI(MPI_Bcast(&rows, 1, MPI_LONG_LONG, 0, comm));
   h5::Id group = h5::createGroup(file, "heat", path);
   h5::writeAttribute(group, "last_dt", h.last_dt, path);
   h5::writeAttribute(group, "have_history", std::int64_t(h.have_history), path);

@@ -1,6 +1,7 @@
-// Stage timers: wall time per stage of the step, registered as PETSc log stages too, so that the
-// run summary and -log_view agree. A stage that never runs shows zero; so does one fused into
-// another (its calls are counted, its time is the other's).
+// Stage timers: wall time per stage of the step, registered as PETSc log stages too. A stage that
+// never runs shows zero. One fused into another's loop (the constitutive update in G2P) is timed
+// inside that loop and its seconds move out of the enclosing stage (countWithin), so the summary's
+// shares add up; -log_view, which only sees the pushed stages, counts it in the enclosing one.
 #pragma once
 #include "core/petsc_check.hpp"
 
