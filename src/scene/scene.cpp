@@ -32,7 +32,7 @@ const char kAxes[] = "xyz";
 
 SceneSchema buildSchema() {
   SceneSchema s;
-  s.keys[""] = {"dimension", "domain", "kernel", "time", "gravity", "effects", "materials",
+  s.keys[""] = {"dimension", "domain", "kernel", "flip_blend", "time", "gravity", "effects", "materials",
                 "bodies", "boundaries", "heat", "output", "parallel", "seed"};
   s.keys["domain"] = {"lower", "upper", "dx", "block_size"};
   s.keys["time"] = {"end", "frames", "cfl", "dt_max", "dt_min"};
@@ -182,6 +182,8 @@ class SceneReader {
     readDomain();
     s_.kernel = static_cast<KernelOrder>(
         1 + indexIn(choicesOf("kernel"), root_["kernel"].choice("quadratic", choicesOf("kernel"))));
+    requireEffect(root_["flip_blend"], Effect::Mechanics);
+    s_.flip_blend = root_["flip_blend"].number(0, interval(0, 1, false, false));
     readTime();
     readGravity();
     readMaterials();
@@ -735,6 +737,9 @@ std::string describe(const Scene& s) {
   o << "  grid        " << per_axis << " = " << nodes << " nodes (at most), blocks of " << s.block_size
     << "^" << s.dimension << " nodes\n";
   o << "  kernel      " << choicesOf("kernel").at(static_cast<int>(s.kernel) - 1) << "\n";
+  if (s.has(Effect::Mechanics))
+    o << "  transfer    " << (s.flip_blend > 0 ? "APIC with a FLIP part, flip_blend " + fmt(s.flip_blend) : std::string("APIC"))
+      << "\n";
   o << "  time        end " << fmt(s.end_time) << " s, " << s.frames << " frames (every "
     << fmt(s.end_time / s.frames) << " s), cfl " << fmt(s.cfl) << ", dt in [" << fmt(s.dt_min)
     << ", " << fmt(s.dt_max) << "] s\n";

@@ -148,6 +148,7 @@ struct Scene {
   double dx = 0;
   int block_size = 4;  // grid nodes per block edge
   KernelOrder kernel = KernelOrder::Quadratic;
+  double flip_blend = 0;  // mechanics G2P: 0 = APIC, beta > 0 adds beta (v_p - sum N_i v_i^n) (FLIP part)
   // time
   double end_time = 0;
   int frames = 1;

@@ -358,6 +358,17 @@ void Simulation<D>::step(double dt, bool syncHeat) {
       auto t = timers_.scope(Stage::Halo);
       grid_.sumGhostsToOwners(momentum_.data(), D + 1);
     }
+    if (mechanics_ && scene_.flip_blend > 0) {  // v^n for G2P's FLIP part, ghosts included
+      previous_.assign(momentum_.size(), 0.0);
+      {
+        auto t = timers_.scope(Stage::P2G);
+        transferVelocityToGrid<D, Kernel>(grid_, P_, *mechanics_, previous_.data());
+      }
+      auto t = timers_.scope(Stage::Halo);
+      grid_.sumGhostsToOwners(previous_.data(), D + 1);
+      velocityFromMomentum<D>(grid_, previous_.data());
+      grid_.copyOwnersToGhosts(previous_.data(), D + 1);
+    }
     if (heat_ && heatDue(dt, syncHeat)) {  // heat's own step: all the time since its last solve
       auto t = timers_.scope(Stage::Heat);
       heatReport_ = heat_->advance(grid_, heatLag_, step_, moving);
@@ -389,7 +400,8 @@ void Simulation<D>::step(double dt, bool syncHeat) {
         gradientNodes = remapped_.data();
       }
       const ConstitutiveSeconds c = updateStress(dt, [&](auto& update) {
-        transferVelocityToParticles<D, Kernel>(grid_, P_, *mechanics_, dt, momentum_.data(), gradientNodes, update);
+        transferVelocityToParticles<D, Kernel>(grid_, P_, *mechanics_, dt, momentum_.data(), gradientNodes,
+                                               FlipPart<D>{scene_.flip_blend, previous_.data()}, update);
       });
       if (returnCase_ >= 0) timers_.countWithin(Stage::Plasticity, Stage::G2P, c.plasticity);
       timers_.countWithin(Stage::Stress, Stage::G2P, c.stress);

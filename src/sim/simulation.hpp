@@ -169,6 +169,7 @@ class Simulation {
   std::optional<MomentumFields<D>> mechanics_;
   std::vector<double> momentum_;  // grid [m, mv] per node
   std::vector<double> remapped_;  // linear B-splines: grid [m, m v*] remapped from the particles
+  std::vector<double> previous_;  // flip_blend > 0: grid [m, v^n] before the update (FLIP part of G2P)
   FieldId plasticStrain_ = -1, returnCase_ = -1;
   FieldId waveSpeed_ = -1;   // per particle, from the current state (sets dt)
   PlasticityReport plasticityReport_;

@@ -65,6 +65,30 @@ void transferMomentumToGrid(const BlockGrid<D>& grid, const Particles<D>& P, con
   }
 }
 
+// [m_i, sum N_i m_p (u_p + C_p (x_i - x_p))] per node for particle velocities u_p = velocity(p, st):
+// an affine momentum deposit without the stress impulse.
+template <int D, class Kernel, class Velocity>
+void depositAffineMomentum(const BlockGrid<D>& grid, const Particles<D>& P, const MomentumFields<D>& f,
+                           Velocity velocity, double* out) {
+  constexpr int K = D + 1;
+  const Vec<D>* x = P.template as<Vec<D>>(P.x);
+  const Mat<D>* C = P.template as<Mat<D>>(f.C);
+  const double* m = P.data(P.mass);
+  const int* block = grid.particleBlock().data();
+  Stencil<D, Kernel, false> st;
+  for (std::size_t p = 0; p < P.size(); ++p) {
+    st.compute(grid, x[p], block[p]);
+    const Vec<D> vp = velocity(p, st);
+    for (int s = 0; s < st.size; ++s) {
+      double* n = out + static_cast<std::size_t>(st.node[s]) * K;
+      const double wm = st.weight[s] * m[p];
+      const Vec<D> dp = wm * (vp + C[p] * st.offset[s]);
+      n[0] += wm;
+      for (int a = 0; a < D; ++a) n[1 + a] += dp[a];
+    }
+  }
+}
+
 // Linear B-splines take C from a grid velocity remapped from the updated particles (modified
 // update-stress-last, MUSL). A node that only the far edge of a particle's stencil reaches has a
 // tiny mass m_i ~ N_i m_p but the full hat gradient, so its P2G velocity v_i ~ dt V_p tau_p
@@ -77,28 +101,51 @@ template <int D, class Kernel>
 void remapVelocityToGrid(const BlockGrid<D>& grid, const Particles<D>& P, const MomentumFields<D>& f,
                          const double* nodes, double* remapped) {
   constexpr int K = D + 1;
-  const Vec<D>* x = P.template as<Vec<D>>(P.x);
-  const Mat<D>* C = P.template as<Mat<D>>(f.C);
-  const double* m = P.data(P.mass);
-  const int* block = grid.particleBlock().data();
-  Stencil<D, Kernel, false> st;
-  for (std::size_t p = 0; p < P.size(); ++p) {
-    st.compute(grid, x[p], block[p]);
-    Vec<D> vp = Vec<D>::Zero();
-    for (int s = 0; s < st.size; ++s)
-      vp += st.weight[s] * Eigen::Map<const Vec<D>>(nodes + static_cast<std::size_t>(st.node[s]) * K + 1);
-    for (int s = 0; s < st.size; ++s) {
-      double* n = remapped + static_cast<std::size_t>(st.node[s]) * K;
-      const double wm = st.weight[s] * m[p];
-      const Vec<D> dp = wm * (vp + C[p] * st.offset[s]);
-      n[0] += wm;
-      for (int a = 0; a < D; ++a) n[1 + a] += dp[a];
-    }
+  depositAffineMomentum<D, Kernel>(
+      grid, P, f,
+      [&](std::size_t, const Stencil<D, Kernel, false>& st) {
+        Vec<D> vp = Vec<D>::Zero();
+        for (int s = 0; s < st.size; ++s)
+          vp += st.weight[s] * Eigen::Map<const Vec<D>>(nodes + static_cast<std::size_t>(st.node[s]) * K + 1);
+        return vp;
+      },
+      remapped);
+}
+
+// The FLIP part of G2P needs the grid velocity before the update, v_i^n: the P2G momentum without
+// the stress impulse (MLS-MPM folds that into P2G), divided by the mass. Deposits [m, m v^n] per
+// node; velocityFromMomentum then turns the owned nodes into [m, v^n].
+template <int D, class Kernel>
+void transferVelocityToGrid(const BlockGrid<D>& grid, const Particles<D>& P, const MomentumFields<D>& f,
+                            double* nodes) {
+  const Vec<D>* v = P.template as<Vec<D>>(P.v);
+  depositAffineMomentum<D, Kernel>(
+      grid, P, f, [&](std::size_t p, const Stencil<D, Kernel, false>&) { return v[p]; }, nodes);
+}
+
+template <int D>
+void velocityFromMomentum(const BlockGrid<D>& grid, double* nodes) {
+  constexpr int K = D + 1;
+  const std::size_t owned = static_cast<std::size_t>(grid.ownedBlocks()) * grid.nodesPerBlock();
+  for (std::size_t j = 0; j < owned; ++j) {
+    double* n = nodes + j * K;
+    if (n[0] > 0) Eigen::Map<Vec<D>>(n + 1) /= n[0];
   }
 }
 
+// G2P with a FLIP part (beta > 0): v_p <- beta (v_p + sum N_i (v_i^{n+1} - v_i^n)) + (1 - beta) sum N_i v_i^{n+1}
+// = sum N_i v_i^{n+1} + beta (v_p - sum N_i v_i^n); C_p stays APIC's. APIC alone (beta = 0) loses a
+// fixed fraction of the non-affine velocity every round trip, so its loss grows with the number of
+// steps (docs/sand.md, "The time step"). `previous`: [m, v^n] per node, ghosts included.
+template <int D>
+struct FlipPart {
+  double beta = 0;
+  const double* previous = nullptr;
+};
+
 // G2P: v_p = sum N_i v_i;  C_p = sum v_i grad Phi_i^T;  x_p += dt v_p;  F_p <- (I + dt C_p) F_p.
-// C comes from `gradientNodes` (linear B-splines: the remapped velocity above), by default `nodes`.
+// C comes from `gradientNodes` (linear B-splines: the remapped velocity above), by default `nodes`;
+// with flip.beta > 0, v_p has the FLIP part above.
 // after(p) runs once particle p is updated, while its F is in cache (the constitutive update).
 struct NoParticleHook {
   void operator()(std::size_t) const {}
@@ -106,7 +153,7 @@ struct NoParticleHook {
 template <int D, class Kernel, class After = NoParticleHook>
 void transferVelocityToParticles(const BlockGrid<D>& grid, Particles<D>& P, const MomentumFields<D>& f,
                                  double dt, const double* nodes, const double* gradientNodes = nullptr,
-                                 After&& after = {}) {
+                                 const FlipPart<D>& flip = {}, After&& after = {}) {
   if (!gradientNodes) gradientNodes = nodes;
   constexpr int K = D + 1;
   using Node = Eigen::Matrix<double, K, 1>;
@@ -115,7 +162,8 @@ void transferVelocityToParticles(const BlockGrid<D>& grid, Particles<D>& P, cons
   Mat<D>* C = P.template as<Mat<D>>(f.C);
   Mat<D>* F = P.template as<Mat<D>>(f.F);
   const int* block = grid.particleBlock().data();
-  auto finish = [&](std::size_t p, const Vec<D>& vp, const Mat<D>& Cp) {
+  auto finish = [&](std::size_t p, Vec<D> vp, const Mat<D>& Cp, auto previousAtParticle) {
+    if (flip.beta > 0) vp += flip.beta * (v[p] - previousAtParticle());
     v[p] = vp;
     C[p] = Cp;
     x[p] += dt * vp;
@@ -149,7 +197,15 @@ void transferVelocityToParticles(const BlockGrid<D>& grid, Particles<D>& P, cons
           });
       Mat<D> B;
       for (int a = 0; a < D; ++a) B.col(a) = col[a].template tail<D>();
-      finish(p, vsum.template tail<D>(), invD * B);
+      finish(p, vsum.template tail<D>(), invD * B, [&] {
+        Vec<D> u = Vec<D>::Zero();
+        forEachNode<D, Kernel>(
+            st, NB, [](int, int) {}, [](int, int) {},
+            [&](double w, int, int node) {
+              u += w * Eigen::Map<const Vec<D>>(flip.previous + static_cast<std::size_t>(node) * K + 1);
+            });
+        return u;
+      });
     }
   } else {
     Stencil<D, Kernel, true> st;
@@ -172,7 +228,12 @@ void transferVelocityToParticles(const BlockGrid<D>& grid, Particles<D>& P, cons
         }
       }
       B.noalias() -= vp * gsum.transpose();
-      finish(p, vp, B);
+      finish(p, vp, B, [&] {
+        Vec<D> u = Vec<D>::Zero();
+        for (int s = 0; s < st.size; ++s)
+          u += st.weight[s] * Eigen::Map<const Vec<D>>(flip.previous + static_cast<std::size_t>(st.node[s]) * K + 1);
+        return u;
+      });
     }
   }
 }

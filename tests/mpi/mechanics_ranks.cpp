@@ -1,5 +1,6 @@
 // 1 rank against 2 ranks on the same scene: an elastic block thrown down onto a separating floor
-// with friction (gravity on), 20 steps of a fixed dt, 2D (~2100 particles) and 3D (~2700).
+// with friction (gravity on), 20 steps of a fixed dt, 2D (~2100 particles) and 3D (~2700); 2D also
+// with flip_blend 0.99.
 // The 1-rank run is on rank 0's own communicator (rank 1 waits), the 2-rank run on
 // PETSC_COMM_WORLD. Checked:
 //   - every step of the 2-rank run: the gathered ids are exactly 0 .. N-1 (migration loses and
@@ -17,8 +18,9 @@ using namespace caldera::testing;
 namespace {
 
 template <int D>
-Scene dropScene() {
+Scene dropScene(double flip) {
   SceneText t;
+  t.flipBlend = flip;
   t.dimension = D;
   t.kernel = 2;
   t.gravity = true;
@@ -72,12 +74,12 @@ Result run(MPI_Comm comm, const Scene& scene, double dt, int steps) {
 }
 
 template <int D>
-void compareRanks() {
+void compareRanks(double flip = -1) {
   int rank, size;
   MPI_Comm_rank(PETSC_COMM_WORLD, &rank);
   MPI_Comm_size(PETSC_COMM_WORLD, &size);
   ASSERT_EQ(size, 2) << "run with 2 ranks";
-  const Scene scene = dropScene<D>();
+  const Scene scene = dropScene<D>(flip);
   const double dt = 2.0e-4;  // below the CFL step of the initial state (~2.5e-4 in 2D)
   const int steps = 20;
 
@@ -118,6 +120,8 @@ void compareRanks() {
 
 TEST(MechanicsRanks, OneRankEqualsTwoRanks2D) { compareRanks<2>(); }
 TEST(MechanicsRanks, OneRankEqualsTwoRanks3D) { compareRanks<3>(); }
+// G2P's FLIP part reads the pre-update grid velocity on ghost nodes too.
+TEST(MechanicsRanks, OneRankEqualsTwoRanks2DFlip) { compareRanks<2>(0.99); }
 
 }  // namespace
 }  // namespace caldera

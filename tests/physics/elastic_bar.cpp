@@ -11,6 +11,7 @@
 //     E_bar = 4 mu (lambda + mu) / (lambda + 2 mu) = E / (1 - nu^2) (the plane-strain modulus),
 //     not E (which would be 4.8 % off at nu = 0.3, more than the tolerance, so the test tells them
 //     apart).
+// Also: the transfer's energy loss with and without G2P's FLIP part (flip_blend), at two dt.
 // Lateral inertia (Rayleigh-Love) shifts the frequency by ~ (nu pi h / L)^2 / 24 < 1e-3 here.
 //
 // Initial state: v_x = v0 cos(pi (x - x_left) / L), C = grad v (the affine part of the same field),
@@ -33,10 +34,11 @@ namespace {
 constexpr double kE = 1.0e5, kNu = 0.3, kRho = 1000, kL = 1.0, kLeft = 0.3;
 
 template <int D>
-double barPeriod(const std::string& model, double& expected) {
+Scene barScene(const std::string& model, double flip = -1) {
   SceneText t;
   t.dimension = D;
   t.kernel = 2;
+  t.flipBlend = flip;
   t.materials = jelly(model, kE, kNu, kRho);
   t.boundaries = "{default: {type: slip}}";
   if constexpr (D == 2) {
@@ -46,16 +48,21 @@ double barPeriod(const std::string& model, double& expected) {
     t.domain = "{lower: [0, 0, 0], upper: [1.6, 0.5, 0.5], dx: 0.025}";
     t.bodies = "  - {shape: box, lower: [0.3, 0.2, 0.2], upper: [1.3, 0.3, 0.3], material: jelly}\n";
   }
-  const Scene scene = t.parse("bar");
-  Simulation<D> sim(PETSC_COMM_SELF, scene);
+  return t.parse("bar");
+}
+
+// The bar wave speed c (see the top of the file).
+template <int D>
+double barSpeed() {
   const double mu = kE / (2 * (1 + kNu)), lambda = kE * kNu / ((1 + kNu) * (1 - 2 * kNu));
   const double Ebar = D == 3 ? kE : 4 * mu * (lambda + mu) / (lambda + 2 * mu);
-  const double c = std::sqrt(Ebar / kRho);
-  expected = 2 * kL / c;
+  return std::sqrt(Ebar / kRho);
+}
 
-  const double v0 = 0.02 * c * 0.25;  // peak strain v0/c = 0.5 %
+// The first mode's velocity v0 cos(pi x / L) with C its gradient, F = I.
+template <int D>
+void seedFirstMode(Simulation<D>& sim, double v0) {
   const double k = M_PI / kL;
-  std::vector<char> left;
   for (std::size_t p = 0; p < sim.particles().size(); ++p) {
     const double x = positions(sim)[p][0] - kLeft;
     velocities(sim)[p] = Vec<D>::Zero();
@@ -63,9 +70,22 @@ double barPeriod(const std::string& model, double& expected) {
     Mat<D>& C = field(sim, "C")[p];
     C.setZero();
     C(0, 0) = -v0 * k * std::sin(k * x);
+  }
+}
+
+template <int D>
+double barPeriod(const std::string& model, double& expected) {
+  Simulation<D> sim(PETSC_COMM_SELF, barScene<D>(model));
+  const double c = barSpeed<D>();
+  expected = 2 * kL / c;
+
+  const double v0 = 0.02 * c * 0.25;  // peak strain v0/c = 0.5 %
+  seedFirstMode(sim, v0);
+  std::vector<char> left;
+  for (std::size_t p = 0; p < sim.particles().size(); ++p) {
     const long id = std::lround(ids(sim)[p]);
     if (static_cast<long>(left.size()) <= id) left.resize(id + 1, 0);
-    left[id] = x < 0.5 * kL;
+    left[id] = positions(sim)[p][0] - kLeft < 0.5 * kL;
   }
   auto leftVelocity = [&] {
     double mv = 0, m = 0;
@@ -110,6 +130,36 @@ void checkBar(const std::string& model) {
   std::printf("%dD %s bar: period %.5f s, analytic 2L/c = %.5f s, error %+.3f %% (%.1f s wall)\n", D,
               model.c_str(), T, expected, 100 * err, seconds);
   EXPECT_LT(std::abs(err), 0.02) << D << "D " << model;
+}
+
+// The transfer's loss per step. APIC (flip_blend 0) damps the non-affine part of the velocity by a
+// fixed fraction every particle-grid round trip, so the energy left after a fixed time falls as dt
+// shrinks; a FLIP part (beta = 0.99) keeps most of it and makes it nearly independent of dt.
+// Kinetic + elastic energy of the 2D bar after two periods, at dt = half the CFL step and a quarter
+// of that, relative to the initial (kinetic) energy.
+double energyLeft(double flip, double dtFactor) {
+  Simulation<2> sim(PETSC_COMM_SELF, barScene<2>("fixed_corotated", flip));
+  const double c = barSpeed<2>(), T = 2 * kL / c;
+  seedFirstMode(sim, 0.02 * c * 0.25);
+  const double e0 = sim.totals().kinetic;
+  const double dt0 = dtFactor * sim.stableTimeStep();
+  const int steps = static_cast<int>(std::ceil(2 * T / dt0));
+  const double dt = 2 * T / steps;
+  for (int s = 0; s < steps; ++s) sim.step(dt);
+  const Totals tot = sim.totals();
+  const double left = (tot.kinetic + tot.elastic) / e0;
+  std::printf("flip_blend %.2f, %d steps of %.3e s: energy left %.6f\n", flip, steps, dt, left);
+  return left;
+}
+
+TEST(ElasticBar, FlipPartLosesLessAndIndependentOfDt) {
+  // losses 1 - energy left; measured: APIC 2.9e-3 -> 5.2e-3 (x1.8), beta 0.99 1.8e-3 -> 1.9e-3
+  const double apic = 1 - energyLeft(0, 0.5), apicFine = 1 - energyLeft(0, 0.125);
+  const double flip = 1 - energyLeft(0.99, 0.5), flipFine = 1 - energyLeft(0.99, 0.125);
+  EXPECT_GT(apicFine, 1.4 * apic) << "APIC's loss grows with the number of steps";
+  EXPECT_LT(flipFine, 0.6 * apicFine) << "the FLIP part keeps more of the energy at a small dt";
+  EXPECT_LT(std::abs(flipFine - flip), 0.2 * flip) << "with the FLIP part the loss hardly depends on dt";
+  EXPECT_GT(flipFine, 0) << "no energy gained";
 }
 
 TEST(ElasticBar, FirstLongitudinalMode2DFixedCorotated) { checkBar<2>("fixed_corotated"); }

@@ -15,8 +15,10 @@ using namespace caldera::testing;
 namespace {
 
 template <int D>
-void freeFall(int order, const std::string& gravity, const char* sphere3D = "center: [0.45, 0.721, 0.503], radius: 0.13") {
+void freeFall(int order, const std::string& gravity, const char* sphere3D = "center: [0.45, 0.721, 0.503], radius: 0.13",
+              double flip = -1) {
   SceneText t;
+  t.flipBlend = flip;
   t.dimension = D;
   t.kernel = order;
   t.gravity = true;
@@ -47,15 +49,15 @@ void freeFall(int order, const std::string& gravity, const char* sphere3D = "cen
       if (n == steps) worstDisp = std::max(worstDisp, (positions(sim)[p] - xExact).norm() / drop.norm());
     }
   }
-  EXPECT_LT(worstV, 1e-12) << D << "D order " << order;
-  EXPECT_LT(worstX, 1e-12) << D << "D order " << order;
-  EXPECT_LT(worstDisp, 1e-12) << D << "D order " << order << " (relative to the distance fallen)";
+  EXPECT_LT(worstV, 1e-12) << D << "D order " << order << " flip " << flip;
+  EXPECT_LT(worstX, 1e-12) << D << "D order " << order << " flip " << flip;
+  EXPECT_LT(worstDisp, 1e-12) << D << "D order " << order << " flip " << flip << " (relative to the distance fallen)";
   const Totals tot = sim.totals();
   EXPECT_LT(tot.elastic, 1e-20 * tot.kinetic) << "free fall must stay stress-free";
   EXPECT_EQ(sim.particlesEscaped(), 0u);
   const double fallen = (dt * dt * 0.5 * steps * (steps + 1)) * g.norm();
-  std::printf("%dD order %d: %d steps of %.3e s, fell %.4f m: max rel error v %.2e, x %.2e, displacement %.2e\n", D,
-              order, steps, dt, fallen, worstV, worstX, worstDisp);
+  std::printf("%dD order %d flip %g: %d steps of %.3e s, fell %.4f m: max rel error v %.2e, x %.2e, displacement %.2e\n",
+              D, order, flip, steps, dt, fallen, worstV, worstX, worstDisp);
 }
 
 TEST(FreeFall, SymplecticEulerTrajectory2D) {
@@ -66,6 +68,14 @@ TEST(FreeFall, SymplecticEulerTrajectory2D) {
 TEST(FreeFall, SymplecticEulerTrajectory3D) {
   for (int order = 1; order <= 3; ++order) freeFall<3>(order, "");
   freeFall<3>(3, "[1.0, -9.81, -0.7]");
+}
+
+// The FLIP part of G2P, beta (v_p - sum N_i v_i^n), is zero for a uniform velocity: the trajectory
+// stays exact for every blend.
+TEST(FreeFall, SymplecticEulerTrajectoryFlipBlend) {
+  for (double flip : {0.5, 0.99, 1.0})
+    for (int order = 1; order <= 3; ++order) freeFall<2>(order, "[2.5, -9.81]", "", flip);
+  freeFall<3>(2, "[1.0, -9.81, -0.7]", "center: [0.45, 0.721, 0.503], radius: 0.13", 0.99);
 }
 
 // Linear kernel, 3D, a lattice-seeded sphere whose particles sit exactly on grid planes

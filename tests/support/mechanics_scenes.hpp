@@ -44,12 +44,14 @@ struct SceneText {
   std::string materials;      // YAML list items, each starting with "  - "
   std::string bodies;         // YAML list items
   std::string boundaries;     // empty: default walls
+  double flipBlend = -1;      // < 0: not given (APIC)
   std::string str() const {
     std::ostringstream os;
     os << "dimension: " << dimension << "\n"
        << "domain: " << domain << "\n"
-       << "kernel: " << kernelName(kernel) << "\n"
-       << "time: " << time << "\n"
+       << "kernel: " << kernelName(kernel) << "\n";
+    if (flipBlend >= 0) os << "flip_blend: " << flipBlend << "\n";
+    os << "time: " << time << "\n"
        << "effects: [mechanics" << (gravity ? ", gravity" : "") << "]\n";
     if (gravity && !gravityVector.empty()) os << "gravity: " << gravityVector << "\n";
     os << "materials:\n" << materials << "bodies:\n" << bodies;
