@@ -90,6 +90,13 @@ sweeps:
   set: {ppc: 3}
   product:
     time.cfl: [0.9, 0.45, 0.2, 0.1]
+- name: APIC with a FLIP part (flip_blend)
+  product:
+    flip_blend: [0.95, 0.99]
+    time.cfl: [0.9, 0.2]
+  cases:
+  - {flip_blend: 0.99, time.cfl: 0.05}
+  - {time.cfl: 0.9}
 - name: dx = 5 mm
   set: {domain.dx: 0.005, domain.upper: [0.9, 0.25]}
   product:

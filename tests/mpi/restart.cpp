@@ -315,6 +315,23 @@ TEST(Restart, SameRankCountIsBitwise) {
   }
 }
 
+// G2P's FLIP part keeps no state beyond the particles' v and C (the grid's v^n is rebuilt every step).
+TEST(Restart, FlipBlendIsBitwise) {
+  ASSERT_EQ(sizeOf(PETSC_COMM_WORLD), 2) << "run on 2 ranks";
+  TempDir dir;
+  ASSERT_FALSE(dir.path.empty());
+  const Scene scene = parseScene("flip_blend: 0.99\n" + sandText("sfc", 1), "restart-sand-flip");
+  MPI_Comm comm = PETSC_COMM_WORLD;
+  const Result plain = straight(comm, scene, false);
+  firstHalf(comm, scene, dir.path + "/flip.h5");
+  const Result restarted = secondHalf(comm, scene, dir.path + "/flip.h5");
+  if (rankOf(comm) == 0) {
+    const Difference d = compare(plain, restarted, plain.dts);
+    report("2 ranks, flip_blend 0.99: straight vs restarted", d);
+    EXPECT_TRUE(d.bitwise) << d.firstMismatch;
+  }
+}
+
 TEST(Restart, AcrossRankCounts) {
   ASSERT_EQ(sizeOf(PETSC_COMM_WORLD), 2) << "run on 2 ranks";
   TempDir dir;
