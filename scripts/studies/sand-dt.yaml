@@ -10,8 +10,8 @@ description: 'The a = 2 column of sand-setup (L0 = 0.1 m, H0 = 0.2 m, StVK-Henck
   0.05 (0.025 for the baseline; the time step scales with it: 8.2e-5 s at 0.9), one change at a
   time: a frictionless floor (the flow reaches the domain end, so these cases stop at 0.4 s and
   their run-out is the front at 0.4 s), a sticky floor, a one-row wall layer (boundaries.cells 1),
-  the cubic kernel, 3x3 particles per cell, dx = 5 mm. The transfer (APIC here; PIC and an
-  APIC-FLIP blend were measured with a local patch) is what carries the time-step dependence:
+  the cubic kernel, 3x3 particles per cell, dx = 5 mm. The transfer (APIC here, and flip_blend 0.95
+  and 0.99 in one sweep; PIC was measured with a local patch) is what carries the time-step dependence:
   docs/sand.md.'
 analysis:
   L0: 0.1
@@ -110,6 +110,7 @@ guidance: >
   friction nor the wall layer carries the dependence. A frictionless floor (the front at 0.4 s:
   4.50 to 3.87) falls 3x less: the basal shear layer is where most is lost. The momentum transfer
   carries it: APIC loses the non-affine part of the velocity at every step (measured with a local
-  patch: PIC 0.52 to 0.07; 99 % FLIP 3.17 at CFL 0.9, 3.09 at 0.2). At 5 mm the same CFL range
+  patch: PIC 0.52 to 0.07); Caldera's flip_blend 0.99 gives 3.35, 3.28, 3.14 at CFL 0.9, 0.2, 0.05
+  and 0.95 gives 3.31 to 3.13 from CFL 0.9 to 0.2. At 5 mm the same CFL range
   (0.9 to 0.2) costs 14 % of the run-out (3.71 to 3.20) against 25 % at 10 mm: the loss per unit
   time scales as dx^2/dt, so at a fixed CFL number it vanishes as the grid is refined.
