@@ -4,7 +4,7 @@
 //     particle -> grid -> particle to round-off, every order, 2D and 3D;
 //   - through Simulation::step: a rigid translation (uniform v, C = 0) and a rigid rotation
 //     (v = w x x, C = skew(w)) are reproduced exactly by one step (v and C of every particle equal
-//     the field at its old position); a spinning, translating elastic disc/ball (F starting at I)
+//     the field at its old position), also with flip_blend 0.5 and 1; a spinning, translating elastic disc/ball (F starting at I)
 //     keeps its mass and momentum to 1e-13 and (quadratic/cubic) Totals::angular_momentum to 1e-12
 //     over many steps while its elastic stress grows.
 #include "../support/mechanics_scenes.hpp"
@@ -159,8 +159,10 @@ void setRigidMotion(Simulation<D>& sim, const Vec<D>& u, const Eigen::Vector3d& 
 }
 
 template <int D>
-void rigidMotion(int order, bool rotate) {
-  const Scene scene = discScene(D, order).parse("rigid");
+void rigidMotion(int order, bool rotate, double flip = -1) {
+  SceneText t = discScene(D, order);
+  t.flipBlend = flip;
+  const Scene scene = t.parse("rigid");
   Simulation<D> sim(PETSC_COMM_SELF, scene);
   Vec<D> u, c;
   for (int a = 0; a < D; ++a) {
@@ -184,8 +186,8 @@ void rigidMotion(int order, bool rotate) {
     worstC = std::max(worstC, (field(sim, "C")[p] - W).norm() / cscale);
     worstX = std::max(worstX, (positions(sim)[p] - (xold + dt * vexact)).norm());
   }
-  EXPECT_LT(worstV, 1e-12) << D << "D order " << order << (rotate ? " rotation" : " translation");
-  EXPECT_LT(worstC, 1e-12) << D << "D order " << order << (rotate ? " rotation" : " translation");
+  EXPECT_LT(worstV, 1e-12) << D << "D order " << order << (rotate ? " rotation" : " translation") << " flip " << flip;
+  EXPECT_LT(worstC, 1e-12) << D << "D order " << order << (rotate ? " rotation" : " translation") << " flip " << flip;
   EXPECT_LT(worstX, 1e-14) << D << "D order " << order;
   if (!rotate) {  // C = 0 exactly up to round-off of the node sums, in units of |v|/dx
     double cmax = 0;
@@ -208,6 +210,16 @@ TEST(Transfer, RigidRotationReproduced) {
     rigidMotion<2>(order, true);
     rigidMotion<3>(order, true);
   }
+}
+
+// G2P's FLIP part beta (v_p - sum N_i v_i^n) vanishes for a rigid motion (v^n reproduces it).
+TEST(Transfer, RigidMotionReproducedWithFlipBlend) {
+  for (double flip : {0.5, 1.0})
+    for (int order = 1; order <= 3; ++order) {
+      rigidMotion<2>(order, true, flip);
+      rigidMotion<3>(order, true, flip);
+      rigidMotion<2>(order, false, flip);
+    }
 }
 
 // Regression: linear kernel, particles exactly on grid lines (a lattice-seeded box whose faces sit
