@@ -401,7 +401,7 @@ void Simulation<D>::step(double dt, bool syncHeat) {
       }
       const ConstitutiveSeconds c = updateStress(dt, [&](auto& update) {
         transferVelocityToParticles<D, Kernel>(grid_, P_, *mechanics_, dt, momentum_.data(), gradientNodes,
-                                               FlipPart<D>{scene_.flip_blend, previous_.data()}, update);
+                                               FlipPart{scene_.flip_blend, previous_.data()}, update);
       });
       if (returnCase_ >= 0) timers_.countWithin(Stage::Plasticity, Stage::G2P, c.plasticity);
       timers_.countWithin(Stage::Stress, Stage::G2P, c.stress);

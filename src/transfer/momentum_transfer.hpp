@@ -137,7 +137,6 @@ void velocityFromMomentum(const BlockGrid<D>& grid, double* nodes) {
 // = sum N_i v_i^{n+1} + beta (v_p - sum N_i v_i^n); C_p stays APIC's. APIC alone (beta = 0) loses a
 // fixed fraction of the non-affine velocity every round trip, so its loss grows with the number of
 // steps (docs/sand.md, "The time step"). `previous`: [m, v^n] per node, ghosts included.
-template <int D>
 struct FlipPart {
   double beta = 0;
   const double* previous = nullptr;
@@ -153,7 +152,7 @@ struct NoParticleHook {
 template <int D, class Kernel, class After = NoParticleHook>
 void transferVelocityToParticles(const BlockGrid<D>& grid, Particles<D>& P, const MomentumFields<D>& f,
                                  double dt, const double* nodes, const double* gradientNodes = nullptr,
-                                 const FlipPart<D>& flip = {}, After&& after = {}) {
+                                 const FlipPart& flip = {}, After&& after = {}) {
   if (!gradientNodes) gradientNodes = nodes;
   constexpr int K = D + 1;
   using Node = Eigen::Matrix<double, K, 1>;
