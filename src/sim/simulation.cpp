@@ -197,7 +197,7 @@ std::vector<int> Simulation<D>::distribute() {
     const IVec<D> base = grid_.baseNode(x[p], width);
     const BlockKey key = grid_.blockOf(base);
     destination[p] = partition_.owner(key);
-    if (check) moved |= key != grid_.blockKey(block[p]) || grid_.reachBits(base, width) != reach_[p];
+    if (check && !moved) moved = key != grid_.blockKey(block[p]) || grid_.reachBits(base, width) != reach_[p];
   }
   if (moved || !check) gridStale_ = true;
   const MigrationReport m = migrate(comm_, P_, destination);
