@@ -38,8 +38,9 @@ endif()
 file(GLOB_RECURSE CALDERA_SOURCES CONFIGURE_DEPENDS src/*.cpp)
 add_library(caldera_lib STATIC ${CALDERA_SOURCES})
 # The constitutive update's batched SVD (svdLanes) vectorises its square roots only when they need
-# not set errno; nothing in Caldera reads errno.
-set_source_files_properties(src/sim/simulation.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
+# not set errno; nothing in Caldera reads errno. The whole library, so that moving a kernel to
+# another file cannot lose it.
+target_compile_options(caldera_lib PRIVATE -fno-math-errno)
 set_target_properties(caldera_lib PROPERTIES OUTPUT_NAME caldera)
 target_include_directories(caldera_lib PUBLIC src ${METIS_INCLUDE_DIR} ${HDF5_C_INCLUDE_DIRS})
 target_compile_definitions(caldera_lib PUBLIC ${HDF5_C_DEFINITIONS})

@@ -53,28 +53,44 @@ struct WallPlanes {
   void hold(Vec<D>& x) const { x = x.cwiseMax(lower).cwiseMin(upper); }
 };
 
+// Whether a block has nodes in a wall layer (only those need the wall tests).
+template <int D>
+inline bool nearWall(const BlockLattice<D>& lat, int layer, const IVec<D>& blockCoords) {
+  bool near = false;
+  for (int a = 0; a < D; ++a)
+    near |= blockCoords[a] * lat.B < layer || (blockCoords[a] + 1) * lat.B - 1 > lat.nodes[a] - 1 - layer;
+  return near;
+}
+
+// Calls f(wall, a, n) for every wall whose layer holds the node at lattice coordinates c: the wall
+// normal to axis a with inward normal n, lower faces before upper ones, axis by axis.
+template <int D, class F>
+inline void forEachWallAt(const BlockLattice<D>& lat, const Scene& scene, const IVec<D>& c, F f) {
+  const int layer = scene.boundary_cells;
+  for (int a = 0; a < D; ++a) {
+    if (c[a] < layer) f(scene.walls[2 * a], a, Vec<D>::Unit(a));
+    if (c[a] > lat.nodes[a] - 1 - layer) f(scene.walls[2 * a + 1], a, Vec<D>(-Vec<D>::Unit(a)));
+  }
+}
+
 template <int D>
 void updateGridVelocity(const BlockGrid<D>& grid, const Scene& scene, const Vec<D>& gravity, double dt,
                         double* nodes) {
   constexpr int K = D + 1;
   const auto& lat = grid.lattice();
-  const int layer = scene.boundary_cells, NB = grid.nodesPerBlock();
+  const int NB = grid.nodesPerBlock();
   for (int b = 0; b < grid.ownedBlocks(); ++b) {
     const IVec<D> bc = BlockLattice<D>::coords(grid.blockKey(b));
-    bool nearWall = false;  // only blocks at the domain edge need the wall tests
-    for (int a = 0; a < D; ++a)
-      nearWall |= bc[a] * lat.B < layer || (bc[a] + 1) * lat.B - 1 > lat.nodes[a] - 1 - layer;
+    const bool walled = nearWall<D>(lat, scene.boundary_cells, bc);
     for (int j = 0; j < NB; ++j) {
       double* n = nodes + (static_cast<std::size_t>(b) * NB + j) * K;
       if (n[0] <= 0) continue;
       Eigen::Map<Vec<D>> v(n + 1);
       v = v / n[0] + dt * gravity;
-      if (!nearWall) continue;
-      const IVec<D> c = lat.node(bc, j);
-      for (int a = 0; a < D; ++a) {
-        if (c[a] < layer) applyWall<D>(scene.walls[2 * a], Vec<D>::Unit(a), v);
-        if (c[a] > lat.nodes[a] - 1 - layer) applyWall<D>(scene.walls[2 * a + 1], -Vec<D>::Unit(a), v);
-      }
+      if (!walled) continue;
+      forEachWallAt<D>(lat, scene, lat.node(bc, j), [&](const WallSpec& wall, int, const Vec<D>& normal) {
+        applyWall<D>(wall, normal, v);
+      });
     }
   }
 }

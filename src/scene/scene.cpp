@@ -35,7 +35,7 @@ SceneSchema buildSchema() {
   s.keys[""] = {"dimension", "domain", "kernel", "flip_blend", "time", "gravity", "effects", "materials",
                 "bodies", "boundaries", "heat", "output", "parallel", "seed"};
   s.keys["domain"] = {"lower", "upper", "dx", "block_size"};
-  s.keys["time"] = {"end", "frames", "cfl", "dt_max", "dt_min"};
+  s.keys["time"] = {"end", "frames", "cfl", "dt_max", "dt_min", "integrator", "hessian"};
   s.keys["materials[]"] = {"name", "model", "density", "youngs_modulus", "poisson_ratio", "mu",
                            "lambda", "friction_angle_deg", "friction_match", "alpha", "friction_law", "mu_s", "mu_2",
                            "I_0", "grain_diameter", "grain_density", "volume_correction", "specific_heat",
@@ -76,6 +76,8 @@ SceneSchema buildSchema() {
   s.choices["heat.transfer"] = heatTransferNames();
   s.choices["heat.operator"] = heatOperatorNames();
   s.choices["parallel.partitioner"] = partitionerNames();
+  s.choices["time.integrator"] = momentumIntegrationNames();
+  s.choices["time.hessian"] = hessianFormNames();
   return s;
 }
 
@@ -266,6 +268,17 @@ class SceneReader {
     s_.dt_min = t["dt_min"].number(1e-12, positive());
     if (s_.dt_min > s_.dt_max)
       t["dt_min"].fail("must not exceed dt_max (" + fmt(s_.dt_max) + "), got " + fmt(s_.dt_min));
+    const Field integrator = t["integrator"], hessian = t["hessian"];
+    requireEffect(integrator, Effect::Mechanics);
+    s_.momentum_integrator = parsed<MomentumIntegration>(
+        momentumIntegrationNames(), integrator.choice(momentumIntegrationName(s_.momentum_integrator), momentumIntegrationNames()));
+    // The solve's F(v) uses the MLS gradient, which G2P's C then reproduces exactly; linear
+    // B-splines take C from a remapped velocity instead (momentum_transfer.hpp).
+    if (s_.momentum_integrator == MomentumIntegration::Implicit && s_.kernel == KernelOrder::Linear)
+      integrator.fail("implicit needs kernel quadratic or cubic (the scene has kernel: linear)");
+    if (hessian.present() && s_.momentum_integrator != MomentumIntegration::Implicit)
+      hessian.fail("is used by the implicit integrator only (time.integrator: implicit)");
+    s_.hessian = parsed<HessianForm>(hessianFormNames(), hessian.choice(hessianFormName(s_.hessian), hessianFormNames()));
   }
 
   void readGravity() {
@@ -705,6 +718,18 @@ const std::vector<std::string>& heatOperatorNames() {
 }
 const char* heatOperatorName(HeatOperator o) { return nameIn(heatOperatorNames(), o); }
 
+const std::vector<std::string>& momentumIntegrationNames() {
+  static const std::vector<std::string> names = {"explicit", "implicit"};
+  return names;
+}
+const char* momentumIntegrationName(MomentumIntegration i) { return nameIn(momentumIntegrationNames(), i); }
+
+const std::vector<std::string>& hessianFormNames() {
+  static const std::vector<std::string> names = {"matrix_free", "assembled"};
+  return names;
+}
+const char* hessianFormName(HessianForm h) { return nameIn(hessianFormNames(), h); }
+
 const std::vector<std::string>& partitionerNames() {
   static const std::vector<std::string> names = {"sfc", "metis"};
   return names;
@@ -763,6 +788,9 @@ std::string describe(const Scene& s) {
   o << "  time        end " << fmt(s.end_time) << " s, " << s.frames << " frames (every "
     << fmt(s.end_time / s.frames) << " s), cfl " << fmt(s.cfl) << ", dt in [" << fmt(s.dt_min)
     << ", " << fmt(s.dt_max) << "] s\n";
+  if (s.momentum_integrator == MomentumIntegration::Implicit)
+    o << "  integrator  implicit (backward Euler, Newton on PETSc SNES, options -momentum_), hessian "
+      << hessianFormName(s.hessian) << "; dt from the motion only\n";
   Names on, off;
   for (std::size_t i = 0; i < effectNames().size(); ++i)
     (s.has(static_cast<Effect>(i)) ? on : off).push_back(effectNames()[i]);

@@ -62,6 +62,12 @@ const char* heatTransferName(HeatTransfer t);
 enum class HeatOperator { Auto, Assembled, MatrixFree };
 const std::vector<std::string>& heatOperatorNames();
 const char* heatOperatorName(HeatOperator o);
+enum class MomentumIntegration { Explicit, Implicit };  // time.integrator
+const std::vector<std::string>& momentumIntegrationNames();
+const char* momentumIntegrationName(MomentumIntegration i);
+enum class HessianForm { MatrixFree, Assembled };  // time.hessian: how the implicit solve applies it
+const std::vector<std::string>& hessianFormNames();
+const char* hessianFormName(HessianForm h);
 enum class Partitioner { Sfc, Metis };
 const std::vector<std::string>& partitionerNames();
 const char* partitionerName(Partitioner p);
@@ -156,6 +162,8 @@ struct Scene {
   double cfl = 0.4;
   double dt_max = 1e-3;
   double dt_min = 1e-12;  // below this the run stops (numerical trouble)
+  MomentumIntegration momentum_integrator = MomentumIntegration::Explicit;
+  HessianForm hessian = HessianForm::MatrixFree;
   Vector gravity;         // default (0, -9.81[, 0])
   std::set<Effect> effects;
   std::vector<MaterialSpec> materials;

@@ -102,13 +102,14 @@ Simulation<D>::Simulation(MPI_Comm comm, const Scene& scene, Blank)
   const SceneFields<D> f = addSceneFields<D>(scene_, materials_, P_);  // fields of the enabled effects only
   mechanics_ = f.mechanics;
   waveSpeed_ = f.waveSpeed;
-  plasticStrain_ = f.plasticStrain;
-  returnCase_ = f.returnCase;
-  dilation_ = f.dilation;
   temperature_ = f.temperature;
   latentHeat_ = f.latentHeat;
   liquidFraction_ = f.liquidFraction;
-  for (const auto& m : scene.materials) anyTables_ |= !m.tables.empty();
+  if (mechanics_) {
+    const ConstitutiveFields c{mechanics_->F, mechanics_->stress, waveSpeed_, f.plasticStrain, f.returnCase, f.dilation};
+    response_ = std::make_unique<ConstitutiveResponse<D>>(comm_, scene_, materials_, c, temperature_, liquidFraction_);
+    momentum_ = std::make_unique<MomentumIntegrator<D>>(comm_, scene_, grid_, *mechanics_, *response_, timers_);
+  }
 }
 
 template <int D>
@@ -130,7 +131,7 @@ Simulation<D>::Simulation(MPI_Comm comm, const Scene& scene) : Simulation(comm, 
 
   setUp();
   if (mechanics_) {  // the stress of the seeded state (set-up, not a step: no stage time)
-    updateStress(0.0, [&](auto& update) {
+    response_->update(P_, 0.0, [&](auto& update) {
       for (std::size_t p = 0; p < P_.size(); ++p) update(p);
     });
   }
@@ -342,82 +343,46 @@ double Simulation<D>::stableTimeStep() const {
                          (field == WaveSpeed ? " (its deformation gradient or stress went bad)" : ""));
   }
   if (!mechanics_) return scene_.heat.dt > 0 ? scene_.heat.dt : scene_.dt_max;
-  const double speed = global[0] + global[1];
+  // Backward Euler is stable at any step: only the motion limits it (a particle crosses at most
+  // cfl cells), not the elastic wave speed.
+  const bool implicit = scene_.momentum_integrator == MomentumIntegration::Implicit;
+  const double speed = global[0] + (implicit ? 0.0 : global[1]);
   return std::min(scene_.dt_max, speed > 0 ? scene_.cfl * scene_.dx / speed : scene_.dt_max);
 }
 
 template <int D>
-void Simulation<D>::step(double dt, bool syncHeat) {
-  const bool moving = mechanics_.has_value();
-  if (moving) activateGrid();  // static particles keep the grid of the first step
-
-  withKernel(static_cast<int>(scene_.kernel), [&](auto kernel) {
-    using Kernel = decltype(kernel);
-    if (mechanics_) {
-      momentum_.assign(grid_.localNodes() * (D + 1), 0.0);
-      {
-        auto t = timers_.scope(Stage::P2G);
-        transferMomentumToGrid<D, Kernel>(grid_, P_, *mechanics_, dt, momentum_.data());
-      }
-      auto t = timers_.scope(Stage::Halo);
-      grid_.sumGhostsToOwners(momentum_.data(), D + 1);
-    }
-    if (mechanics_ && scene_.flip_blend > 0) {  // v^n for G2P's FLIP part, ghosts included
-      previous_.assign(momentum_.size(), 0.0);
-      {
-        auto t = timers_.scope(Stage::P2G);
-        transferVelocityToGrid<D, Kernel>(grid_, P_, *mechanics_, previous_.data());
-      }
-      auto t = timers_.scope(Stage::Halo);
-      grid_.sumGhostsToOwners(previous_.data(), D + 1);
-      velocityFromMomentum<D>(grid_, previous_.data());
-      grid_.copyOwnersToGhosts(previous_.data(), D + 1);
-    }
-    if (heat_ && heatDue(dt, syncHeat)) {  // heat's own step: all the time since its last solve
-      auto t = timers_.scope(Stage::Heat);
-      heatReport_ = heat_->advance(grid_, heatLag_, step_, moving);
-      heatIterations_ += heatReport_.iterations;
-      ++heatSolves_;
-      heatLag_ = 0;
-      heatLagSteps_ = 0;
-    }
-    if (latentHeat_ >= 0) changePhase();
-    if (mechanics_) {
-      {
-        auto t = timers_.scope(Stage::Grid);
-        updateGridVelocity<D>(grid_, scene_, gravity_, dt, momentum_.data());
-      }
-      {
-        auto t = timers_.scope(Stage::Halo);
-        grid_.copyOwnersToGhosts(momentum_.data(), D + 1);
-      }
-      // G2P and, particle by particle while its F is in cache, the constitutive update: the stress
-      // and wave speed (and the projection) of the state at the end of this step.
-      auto t = timers_.scope(Stage::G2P);
-      const double* gradientNodes = momentum_.data();
-      if constexpr (!Kernel::mls) {  // linear B-splines: C from the remapped grid velocity (momentum_transfer.hpp)
-        remapped_.assign(momentum_.size(), 0.0);
-        remapVelocityToGrid<D, Kernel>(grid_, P_, *mechanics_, momentum_.data(), remapped_.data());
-        grid_.sumGhostsToOwners(remapped_.data(), D + 1);
-        updateGridVelocity<D>(grid_, scene_, Vec<D>::Zero(), 0.0, remapped_.data());
-        grid_.copyOwnersToGhosts(remapped_.data(), D + 1);
-        gradientNodes = remapped_.data();
-      }
-      const ConstitutiveSeconds c = updateStress(dt, [&](auto& update) {
-        transferVelocityToParticles<D, Kernel>(grid_, P_, *mechanics_, dt, momentum_.data(), gradientNodes,
-                                               FlipPart{scene_.flip_blend, previous_.data()}, update);
-      });
-      if (returnCase_ >= 0) timers_.countWithin(Stage::Plasticity, Stage::G2P, c.plasticity);
-      timers_.countWithin(Stage::Stress, Stage::G2P, c.stress);
-    }
-  });
+double Simulation<D>::step(double dt, bool syncHeat) {
+  const double requested = dt;
+  if (momentum_) {
+    activateGrid();                     // the blocks the particle stencils touch
+    momentum_->toGrid(P_, dt);          // P2G: mass and momentum
+    dt = momentum_->solveGrid(P_, dt);  // the grid velocities at t + dt (walls included)
+  }
+  if (heat_ && heatDue(dt, syncHeat && dt == requested)) solveHeat(momentum_ != nullptr);
+  if (latentHeat_ >= 0) {
+    auto t = timers_.scope(Stage::Couplings);
+    changePhase<D>(materials_, P_, temperature_, latentHeat_, liquidFraction_);
+  }
+  if (momentum_) momentum_->toParticles(P_, dt);  // G2P, F, and the constitutive update
   time_ += dt;
   ++step_;
   particleSteps_ += static_cast<long>(P_.size());
-  if (mechanics_) {
-    migrationPeers_ = distribute();
+  if (momentum_) {
+    migrationPeers_ = distribute();  // particles that left this rank's blocks
     maybeRebalance();
   }
+  return dt;
+}
+
+template <int D>
+void Simulation<D>::solveHeat(bool moving) {
+  // Heat's own step: all the time since its last solve.
+  auto t = timers_.scope(Stage::Heat);
+  heatReport_ = heat_->advance(grid_, heatLag_, step_, moving);
+  heatIterations_ += heatReport_.iterations;
+  ++heatSolves_;
+  heatLag_ = 0;
+  heatLagSteps_ = 0;
 }
 
 template <int D>
@@ -427,86 +392,6 @@ bool Simulation<D>::heatDue(double dt, bool sync) {
   if (!mechanics_ || sync) return true;
   if (scene_.heat.dt > 0) return heatLag_ >= (1 - 1e-9) * scene_.heat.dt;
   return heatLagSteps_ >= heatEvery_;
-}
-
-template <int D>
-template <class Sweep>
-typename Simulation<D>::ConstitutiveSeconds Simulation<D>::updateStress(double dt, Sweep sweep) {
-  const bool thermal = scene_.has(Effect::ThermalExpansion) || scene_.has(Effect::PlasticHeating) ||
-                       scene_.has(Effect::PhaseChange) || (temperature_ >= 0 && anyTables_);
-  // Scenes without couplings run the plain kernel: no temperature lookups in the particle loop.
-  return thermal ? updateStressWith<true>(dt, sweep) : updateStressWith<false>(dt, sweep);
-}
-
-template <int D>
-template <bool Thermal, class Sweep>
-typename Simulation<D>::ConstitutiveSeconds Simulation<D>::updateStressWith(double dt, Sweep& sweep) {
-  const double* material = P_.data(P_.material);
-  const double* mass = P_.data(P_.mass);
-  const double* V0 = P_.data(P_.volume0);
-  double* theta = temperature_ >= 0 ? P_.data(temperature_) : nullptr;
-  const double* liquid = liquidFraction_ >= 0 ? P_.data(liquidFraction_) : nullptr;
-  const bool expansion = scene_.has(Effect::ThermalExpansion), heating = scene_.has(Effect::PlasticHeating);
-  const ConstitutiveFields f{mechanics_->F, mechanics_->stress, waveSpeed_, plasticStrain_, returnCase_, dilation_};
-  double dissipated = 0;
-  PlasticityReport report;
-  // The parameters of particle p (at its temperature when couplings are on) and its thermal stretch.
-  auto at = [&](std::size_t p, Material& m, double& stretch) {
-    const Material& base = materials_[static_cast<int>(material[p])];
-    stretch = 1;
-    if constexpr (Thermal) {
-      m = materialAt(base, theta[p], liquid ? liquid[p] : 0);
-      if (expansion) stretch = thermalStretch(*base.spec, theta[p]);
-    } else {
-      m = base;
-    }
-  };
-  // Plastic heating: the elastic energy the projection removed becomes heat on the particle.
-  auto heat = [&](std::size_t p, const Material& m, double removed) {
-    if constexpr (Thermal) {
-      if (heating) {
-        const double q = m.spec->taylor_quinney.value_or(0) * V0[p] * removed;
-        theta[p] += q / (mass[p] * m.spec->specific_heat);
-        dissipated += q;
-      }
-    }
-  };
-  PlasticityUpdate<D, decltype(at), decltype(heat)> plastic(materials_, P_, f, at, heat, report, dt);
-  ElasticUpdate<D, decltype(at)> elastic(materials_, P_, f, at);
-  const bool sand = returnCase_ >= 0;
-  auto update = [&](std::size_t p) {
-    if (sand) plastic(p);
-    elastic(p);
-  };
-  sweep(update);
-  plastic.finish();
-  elastic.finish();
-  double sums[4] = {static_cast<double>(report.elastic), static_cast<double>(report.tip),
-                    static_cast<double>(report.projected), dissipated};
-  double global[4];
-  CALDERA_MPI(MPI_Allreduce(sums, global, 4, MPI_DOUBLE, MPI_SUM, comm_));
-  int its = report.max_iterations;
-  CALDERA_MPI(MPI_Allreduce(&its, &plasticityReport_.max_iterations, 1, MPI_INT, MPI_MAX, comm_));
-  plasticityReport_.elastic = static_cast<Index>(global[0]);
-  plasticityReport_.tip = static_cast<Index>(global[1]);
-  plasticityReport_.projected = static_cast<Index>(global[2]);
-  plasticHeat_ += global[3];
-  return {sand ? plastic.seconds() : 0.0, elastic.seconds()};
-}
-
-template <int D>
-void Simulation<D>::changePhase() {
-  auto t = timers_.scope(Stage::Couplings);
-  double* theta = P_.data(temperature_);
-  double* buffer = P_.data(latentHeat_);
-  double* liquid = P_.data(liquidFraction_);
-  const double* material = P_.data(P_.material);
-  const double* mass = P_.data(P_.mass);
-  for (std::size_t p = 0; p < P_.size(); ++p) {
-    const MaterialSpec& m = *materials_[static_cast<int>(material[p])].spec;
-    liquid[p] = exchangeLatentHeat(mass[p] * m.specific_heat, *m.melting_temperature, *m.latent_heat * mass[p],
-                                   theta[p], buffer[p]);
-  }
 }
 
 template <int D>
@@ -574,7 +459,7 @@ void Simulation<D>::checkpoint(const std::string& path) const {
   CheckpointState state{time_, step_, lastDt_, frame_, std::nullopt};
   if (heat_) {
     state.heat = heat_->history(mechanics_.has_value());  // mechanics moves particles after every solve
-    state.heat->plastic_heat = plasticHeat_;
+    state.heat->plastic_heat = plasticHeat();
     state.heat->heat_lag = heatLag_;
     state.heat->heat_lag_steps = heatLagSteps_;
   }
@@ -601,7 +486,7 @@ void Simulation<D>::restore(const std::string& path) {
   setUp();  // stress and wave speed are part of the state: nothing is recomputed
   if (heat_) {
     heat_->restoreHistory(*c.state.heat);
-    plasticHeat_ = c.state.heat->plastic_heat;
+    if (response_) response_->restorePlasticHeat(c.state.heat->plastic_heat);
     heatLag_ = c.state.heat->heat_lag;
     heatLagSteps_ = static_cast<long>(c.state.heat->heat_lag_steps);
   }
@@ -646,12 +531,13 @@ bool Simulation<D>::run(std::ostream& out) {
       if (dt < scene_.dt_min && target - time_ > scene_.dt_min)
         throw NumericalError("step " + std::to_string(step_) + ", t = " + std::to_string(time_) + ": dt = " +
                              std::to_string(dt) + " fell below time.dt_min");
-      step(dt, dt == rest);  // heat catches up at the end of a frame
-      if (!solveOptionsChecked && (!heat_ || heatSolves_ > solvesBefore)) {
+      const double taken = step(dt, dt == rest);  // heat catches up at the end of a frame
+      const bool solved = (!heat_ || heatSolves_ > solvesBefore) && (!newton() || newton()->krylov > 0);
+      if (!solveOptionsChecked && solved) {
         refuseUnusedOptions(true);
         solveOptionsChecked = true;
       }
-      lastDt_ = dt;
+      lastDt_ = taken;
       int stop = stopRequested() ? 1 : 0, anyStop = 0;
       CALDERA_MPI(MPI_Allreduce(&stop, &anyStop, 1, MPI_INT, MPI_MAX, comm_));
       if (anyStop) {
@@ -673,11 +559,12 @@ bool Simulation<D>::run(std::ostream& out) {
     os << std::setprecision(4) << "frame " << frame << "/" << scene_.frames << "  t " << time_ << "  dt " << lastDt_
        << "  steps " << step_ - firstStep << "  particles " << totals().particles;
     if (heat_) os << "  heat solves " << heatSolves_ - heatSolvesBefore << "  ksp its " << heatIterations_ - heatIterationsBefore;
-    if (returnCase_ >= 0) os << "  projected " << plasticityReport_.projected;
+    if (response_ && response_->sand()) os << "  projected " << plasticity().projected;
     const int done = frame - firstFrame + 1;
     os << "  wall " << wall << " s  eta " << wall / done * (scene_.frames - frame) << " s\n";
     say(os.str());
   }
+  if (!solveOptionsChecked) refuseUnusedOptions(true);  // no solve ran (a free fall needs no Newton step)
   say(summary());
   return true;
 }

@@ -6,10 +6,10 @@
 #include "heat/heat_conduction.hpp"
 #include "scene/scene.hpp"
 #include "particles/particles.hpp"
-#include "material/constitutive_update.hpp"
 #include "material/materials.hpp"
-#include "sim/stages.hpp"
-#include "transfer/momentum_transfer.hpp"
+#include "mechanics/backward_euler.hpp"
+#include "mechanics/momentum_integrator.hpp"
+#include "core/stage_timers.hpp"
 
 #include <iosfwd>
 #include <cstdint>
@@ -74,10 +74,11 @@ class Simulation {
   // Throws NumericalError naming the step, the particle id and the field when any position,
   // velocity, wave speed or temperature is not finite (on every rank, whichever holds it).
   double stableTimeStep() const;
-  // One time step of size dt. Collective. With mechanics, heat solves on its own step (heat.every
+  // One time step of size dt; returns the step taken (the implicit integrator halves a step whose
+  // Newton solve fails). Collective. With mechanics, heat solves on its own step (heat.every
   // mechanics steps, or heat.dt) over all the time since its last solve; `syncHeat` makes it solve
-  // now whatever its step (run() does at the end of each frame).
-  void step(double dt, bool syncHeat = false);
+  // now whatever its step when the whole dt was taken (run() does at the end of each frame).
+  double step(double dt, bool syncHeat = false);
   // Heat solves once every this many mechanics steps unless heat.every or heat.dt is given
   // (docs/heat.md, "Heat's own time step").
   static constexpr int kDefaultHeatEvery = 10;
@@ -107,11 +108,17 @@ class Simulation {
   const StageTimers& timers() const { return timers_; }
   const Scene& scene() const { return scene_; }
   const BlockGrid<D>& grid() const { return grid_; }
-  const PlasticityReport& plasticity() const { return plasticityReport_; }  // last step, global counts
+  const PlasticityReport& plasticity() const { return response_ ? response_->report() : kNoPlasticity; }  // last step
+  // The implicit integrator's Newton solves (null with the explicit one or without mechanics).
+  MomentumIntegrator<D>* momentum() { return momentum_.get(); }  // null without mechanics
+  const NewtonReport* newton() const {
+    const auto* solver = momentum_ ? momentum_->implicitSolver() : nullptr;
+    return solver ? &solver->report() : nullptr;
+  }
   const HeatStepReport& heatReport() const { return heatReport_; }
   long heatSolves() const { return heatSolves_; }
   // Heat added by plastic heating so far (J, all ranks).
-  double plasticHeat() const { return plasticHeat_; }
+  double plasticHeat() const { return response_ ? response_->plasticHeat() : 0.0; }
   bool hasHeat() const { return static_cast<bool>(heat_); }
   std::size_t particlesMigrated() const { return migrated_; }
   // Ranks this rank sent particles to or received particles from in the last step's migration (not
@@ -142,15 +149,7 @@ class Simulation {
   void activateGrid();
   bool gridCurrent() const;  // would activateGrid() rebuild the same grid (distribute() checks)? Collective.
   void sortParticles();
-  // Elastic stress, or return mapping for sand (dt: μ(I)), and the wave speed of the particles that
-  // sweep(update) hands to update(p) (G2P in the step, a plain loop at set-up).
-  // Seconds the constitutive update spent inside the sweep it is fused into (StageTimers::countWithin).
-  struct ConstitutiveSeconds {
-    double plasticity = 0, stress = 0;
-  };
-  template <class Sweep> ConstitutiveSeconds updateStress(double dt, Sweep sweep);
-  template <bool Thermal, class Sweep> ConstitutiveSeconds updateStressWith(double dt, Sweep& sweep);
-  void changePhase();         // latent heat between temperature and the phase buffer
+  void solveHeat(bool moving);
   bool heatDue(double dt, bool sync);  // adds dt to heat's lag; true when heat solves this step
   void writeFrame(int frame);
 
@@ -162,23 +161,19 @@ class Simulation {
   Partition partition_;
   BlockGrid<D> grid_;
   Particles<D> P_;
-  Vec<D> gravity_ = Vec<D>::Zero();
+  Vec<D> gravity_ = Vec<D>::Zero();  // the potential energy in totals()
   StageTimers timers_;
 
   // mechanics (present only with the mechanics effect)
   std::optional<MomentumFields<D>> mechanics_;
-  std::vector<double> momentum_;  // grid [m, mv] per node
-  std::vector<double> remapped_;  // linear B-splines: grid [m, m v*] remapped from the particles
-  std::vector<double> previous_;  // flip_blend > 0: grid [m, v^n] before the update (FLIP part of G2P)
-  FieldId plasticStrain_ = -1, returnCase_ = -1, dilation_ = -1;
-  FieldId waveSpeed_ = -1;   // per particle, from the current state (sets dt)
-  PlasticityReport plasticityReport_;
+  FieldId waveSpeed_ = -1;  // per particle, from the current state (sets the explicit dt)
+  std::unique_ptr<ConstitutiveResponse<D>> response_;
+  std::unique_ptr<MomentumIntegrator<D>> momentum_;
+  static inline const PlasticityReport kNoPlasticity{};
 
   // heat (present only with the heat effect)
   FieldId temperature_ = -1;
   FieldId latentHeat_ = -1, liquidFraction_ = -1;  // phase change
-  bool anyTables_ = false;                         // temperature-dependent parameters
-  double plasticHeat_ = 0;                         // J added by plastic heating (global, cumulative)
   std::unique_ptr<HeatConduction<D>> heat_;
   HeatStepReport heatReport_;
   long heatIterations_ = 0, heatSolves_ = 0;

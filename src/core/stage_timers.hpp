@@ -11,10 +11,14 @@
 
 namespace caldera {
 
-enum class Stage { Activate, P2G, Halo, Grid, Heat, G2P, Migration, Stress, Plasticity, Couplings, Output, Count };
+// Newton: the implicit momentum solve; Hessian and Preconditioner are timed inside it.
+enum class Stage {
+  Activate, P2G, Halo, Grid, Newton, Hessian, Preconditioner, Heat, G2P, Migration, Stress, Plasticity, Couplings,
+  Output, Count
+};
 
 inline const char* stageName(Stage s) {
-  static const char* names[] = {"activate", "P2G", "halo", "grid", "heat", "G2P", "migration",
+  static const char* names[] = {"activate", "P2G", "halo", "grid", "newton", "hessian", "precond", "heat", "G2P", "migration",
                                 "stress", "plasticity", "couplings", "output"};
   return names[static_cast<int>(s)];
 }
