@@ -143,17 +143,18 @@ BackwardEulerSolver<D>::BackwardEulerSolver(MPI_Comm comm, const Scene& scene, c
   CALDERA_PETSC(SNESCreate(comm_, &snes_));
   CALDERA_PETSC(SNESSetOptionsPrefix(snes_, "momentum_"));
   CALDERA_PETSC(SNESSetType(snes_, SNESNEWTONLS));
-  // Converged when the gradient (a momentum residual) fell by 1e-6, or below 1e-8 of the momentum
+  // Converged when the gradient (a momentum residual) fell by 1e-4, or below 1e-8 of the momentum
   // the step moves (set per solve unless the user gives -momentum_snes_atol), or the Newton step is
   // below 1e-8 of the velocities: near the minimum the energy's change drowns in its round-off,
   // and the line search could not tell a better point from a worse one.
-  CALDERA_PETSC(SNESSetTolerances(snes_, 0.0, 1e-6, 1e-8, 50, 10000));
-  CALDERA_PETSC(SNESKSPSetUseEW(snes_, PETSC_TRUE));  // inexact Newton: CG only as exact as the step needs
+  CALDERA_PETSC(SNESSetTolerances(snes_, 0.0, 1e-4, 1e-8, 50, 10000));
   KSP ksp;
   PC pc;
   CALDERA_PETSC(SNESGetKSP(snes_, &ksp));
   CALDERA_PETSC(KSPSetType(ksp, KSPCG));
-  CALDERA_PETSC(KSPSetTolerances(ksp, 1e-6, PETSC_DEFAULT, PETSC_DEFAULT, 2000));
+  // Inexact Newton: each direction to 1e-2 (the sand column's cost halved against 1e-6 or
+  // Eisenstat-Walker, for the same deposit; docs/implicit.md).
+  CALDERA_PETSC(KSPSetTolerances(ksp, 1e-2, PETSC_DEFAULT, PETSC_DEFAULT, 2000));
   CALDERA_PETSC(KSPGetPC(ksp, &pc));
   // Point-block Jacobi: each node's D×D block inverted (plain Jacobi stalled CG in a contact case
   // that point-block Jacobi solved in tens of iterations; docs/implicit.md).
@@ -556,7 +557,11 @@ PetscErrorCode BackwardEulerSolver<D>::gradientCallback(SNES, ::Vec x, ::Vec g, 
 template <int D>
 PetscErrorCode BackwardEulerSolver<D>::hessianCallback(SNES, ::Vec x, ::Mat, ::Mat, void* ctx) {
   try {
-    static_cast<BackwardEulerSolver*>(ctx)->hessianAt(x);
+    BackwardEulerSolver& self = *static_cast<BackwardEulerSolver*>(ctx);
+    self.hessianAt(x);
+    // A new state of the matrix (a shell's too): the preconditioner is set up again for it.
+    PetscCall(MatAssemblyBegin(self.H_, MAT_FINAL_ASSEMBLY));
+    PetscCall(MatAssemblyEnd(self.H_, MAT_FINAL_ASSEMBLY));
   } catch (const std::exception& e) {
     SETERRQ(PETSC_COMM_SELF, PETSC_ERR_LIB, "%s", e.what());
   }

@@ -524,6 +524,7 @@ bool Simulation<D>::run(std::ostream& out) {
     const double target = frame * frameTime;
     const long firstStep = step_;
     const long heatIterationsBefore = heatIterations_, heatSolvesBefore = heatSolves_;
+    const NewtonReport newtonBefore = newton() ? *newton() : NewtonReport{};
     while (time_ < target - 1e-12 * frameTime) {
       // Take the rest of the frame when it is within 0.1 % of a stable step (no sliver steps).
       const double stable = stableTimeStep(), rest = target - time_;
@@ -559,6 +560,9 @@ bool Simulation<D>::run(std::ostream& out) {
     os << std::setprecision(4) << "frame " << frame << "/" << scene_.frames << "  t " << time_ << "  dt " << lastDt_
        << "  steps " << step_ - firstStep << "  particles " << totals().particles;
     if (heat_) os << "  heat solves " << heatSolves_ - heatSolvesBefore << "  ksp its " << heatIterations_ - heatIterationsBefore;
+    if (newton())
+      os << "  newton " << newton()->newton - newtonBefore.newton << "  krylov " << newton()->krylov - newtonBefore.krylov
+         << (newton()->retries > newtonBefore.retries ? "  retries " + std::to_string(newton()->retries - newtonBefore.retries) : "");
     if (response_ && response_->sand()) os << "  projected " << plasticity().projected;
     const int done = frame - firstFrame + 1;
     os << "  wall " << wall << " s  eta " << wall / done * (scene_.frames - frame) << " s\n";
@@ -598,6 +602,13 @@ std::string Simulation<D>::summary() const {
                                         : "every " + std::to_string(heatEvery_) + " mechanics steps")
          << ")";
     os << ", operator " << heat_->operatorSummary() << "\n";
+  }
+  if (const NewtonReport* n = newton()) {
+    const double solves = std::max<long>(n->solves, 1);
+    os << "implicit: " << n->solves << " solves (" << hessianFormName(scene_.hessian) << " Hessian), Newton "
+       << n->newton << " (" << n->newton / solves << " per step), Krylov " << n->krylov << " (" << n->krylov / solves
+       << " per step), " << n->retries << " retries; Hessian " << worst[static_cast<int>(Stage::Hessian)]
+       << " s, preconditioner " << worst[static_cast<int>(Stage::Preconditioner)] << " s\n";
   }
   if (writer_) os << "output: " << writer_->xdmfPath() << " (open in ParaView)\n";
   return os.str();
