@@ -25,6 +25,9 @@ find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_path(METIS_INCLUDE_DIR metis.h REQUIRED)               # METIS has no CMake config on Debian
 find_library(METIS_LIBRARY metis REQUIRED)
+add_library(METIS::METIS UNKNOWN IMPORTED)                  # CalderaConfig.cmake makes the same
+set_target_properties(METIS::METIS PROPERTIES IMPORTED_LOCATION ${METIS_LIBRARY}
+                      INTERFACE_INCLUDE_DIRECTORIES ${METIS_INCLUDE_DIR})
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 if(CALDERA_NATIVE AND CMAKE_BUILD_TYPE STREQUAL "Release")
@@ -40,13 +43,18 @@ add_library(caldera_lib STATIC ${CALDERA_SOURCES})
 # The constitutive update's batched SVD (svdLanes) vectorises its square roots only when they need
 # not set errno; nothing in Caldera reads errno.
 set_source_files_properties(src/sim/simulation.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
-set_target_properties(caldera_lib PROPERTIES OUTPUT_NAME caldera)
-target_include_directories(caldera_lib PUBLIC src ${METIS_INCLUDE_DIR} ${HDF5_C_INCLUDE_DIRS})
-target_compile_definitions(caldera_lib PUBLIC ${HDF5_C_DEFINITIONS})
+set_target_properties(caldera_lib PROPERTIES OUTPUT_NAME caldera EXPORT_NAME caldera)
+add_library(Caldera::caldera ALIAS caldera_lib)
+# Installed, the headers are include/caldera/<folder>/<file>.hpp: `#include <caldera/core/types.hpp>`,
+# and their own includes ("core/types.hpp") resolve through include/caldera.
+target_include_directories(caldera_lib PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/src>
+  $<INSTALL_INTERFACE:include/caldera> $<INSTALL_INTERFACE:include>)
+target_compile_features(caldera_lib PUBLIC cxx_std_17)
 target_link_libraries(caldera_lib PUBLIC PkgConfig::PETSC MPI::MPI_CXX Eigen3::Eigen
-  ${HDF5_C_LIBRARIES} yaml-cpp nlohmann_json::nlohmann_json ${METIS_LIBRARY})
+  HDF5::HDF5 yaml-cpp nlohmann_json::nlohmann_json METIS::METIS)
 
 add_subdirectory(apps)
+include(cmake/install.cmake)
 
 include(CTest)
 if(BUILD_TESTING)

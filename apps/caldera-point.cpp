@@ -8,6 +8,7 @@
 //                      --path uniaxial|triaxial|shear|table [--confining-pressure P] [--table F.csv]
 //                      [--steps N] [--max-strain E] [--output out.csv]
 //   caldera-point batch [--benchmark N]      JSON lines on stdin -> JSON lines on stdout
+//   caldera-point --version                  the version and the git commit of the build
 //
 // Exit codes: 0 ok, 2 bad input (a bad option, or any bad batch line), 3 numerical failure.
 #include <algorithm>
@@ -26,6 +27,7 @@
 #include "material/point_path.hpp"
 #include "material/random_rotation.hpp"
 #include "material/return_mapping.hpp"
+#include "version.hpp"
 
 using namespace caldera;
 
@@ -246,6 +248,10 @@ int main(int argc, char** argv) {
     if (mode == "batch") return runBatchMode(argc, argv);
     if (mode == "-h" || mode == "--help") {
       std::fputs(usage().c_str(), stdout);
+      return kExitOk;
+    }
+    if (mode == "--version") {
+      std::printf("%s\n", versionText());
       return kExitOk;
     }
     throw InputError(mode.empty() ? "missing mode (allowed: path, batch)"

@@ -4,6 +4,7 @@
 //                                               continue from a checkpoint, on any number of ranks
 //   caldera check scene.yaml                    validate; print the resolved scene and a memory estimate
 //   caldera --help                              this text
+//   caldera --version                           the version and the git commit of the build
 // SIGTERM or SIGINT: the step finishes, a checkpoint is written, exit code 4.
 // Exit codes: 0 ok, 1 failure, 2 bad input (nothing written), 3 numerical trouble, 4 stopped by a
 // signal with its checkpoint written.
@@ -12,6 +13,7 @@
 #include "scene/scene.hpp"
 #include "sim/simulation.hpp"
 #include "sim/stop_request.hpp"
+#include "version.hpp"
 
 #include <petscsys.h>
 
@@ -29,6 +31,7 @@ const char* kUsage =
     "usage: caldera run <scene.yaml> [PETSc options]\n"
     "       caldera restart <scene.yaml> [-checkpoint <file>] [PETSc options]\n"
     "       caldera check <scene.yaml>\n"
+    "       caldera --version\n"
     "PETSc options of the heat solver take the prefix -heat_ (e.g. -heat_ksp_type cg -heat_pc_type gamg).\n"
     "Exit codes: 0 ok, 1 failure, 2 bad input, 3 numerical trouble, 4 stopped by SIGTERM/SIGINT\n"
     "(checkpoint written; continue with caldera restart).\n";
@@ -62,6 +65,10 @@ int main(int argc, char** argv) {
   const std::string command = argc > 1 ? argv[1] : "";
   if (command == "--help" || command == "-h" || command == "help") {
     std::cout << kUsage;
+    return kExitOk;
+  }
+  if (command == "--version") {
+    std::cout << versionText() << "\n";
     return kExitOk;
   }
   if (command != "run" && command != "check" && command != "restart") {
