@@ -1,5 +1,8 @@
 // caldera: run, check or restart a scene.
-//   caldera run scene.yaml [PETSc options]      run it (e.g. -heat_pc_type gamg -log_view)
+//   caldera run scene.yaml [--overwrite] [PETSc options]
+//                                               run it (e.g. -heat_pc_type gamg -log_view); refused
+//                                               when the output folder holds an earlier run's frames,
+//                                               unless --overwrite (which removes them first)
 //   caldera restart scene.yaml [-checkpoint file] [PETSc options]
 //                                               continue from a checkpoint, on any number of ranks
 //   caldera check scene.yaml                    validate; print the resolved scene and a memory estimate
@@ -10,6 +13,7 @@
 // signal with its checkpoint written.
 #include "core/error.hpp"
 #include "core/petsc_check.hpp"
+#include "io/earlier_frames.hpp"
 #include "scene/scene.hpp"
 #include "sim/simulation.hpp"
 #include "sim/stop_request.hpp"
@@ -17,6 +21,7 @@
 
 #include <petscsys.h>
 
+#include <algorithm>
 #include <cstring>
 #include <fstream>
 #include <iomanip>
@@ -28,11 +33,13 @@ using namespace caldera;
 namespace {
 
 const char* kUsage =
-    "usage: caldera run <scene.yaml> [PETSc options]\n"
+    "usage: caldera run <scene.yaml> [--overwrite] [PETSc options]\n"
     "       caldera restart <scene.yaml> [-checkpoint <file>] [PETSc options]\n"
-    "       caldera check <scene.yaml>\n"
+    "       caldera check <scene.yaml> [--overwrite]\n"
     "       caldera --version\n"
     "PETSc options of the heat solver take the prefix -heat_ (e.g. -heat_ksp_type cg -heat_pc_type gamg).\n"
+    "A run into an output folder holding an earlier run's frames is refused; --overwrite removes\n"
+    "that run's frames, particles.xdmf and checkpoint.h5 first.\n"
     "Exit codes: 0 ok, 1 failure, 2 bad input, 3 numerical trouble, 4 stopped by SIGTERM/SIGINT\n"
     "(checkpoint written; continue with caldera restart).\n";
 
@@ -46,7 +53,7 @@ void printEstimate(const Scene& s) {
 }
 
 template <int D>
-int runScene(const Scene& scene, bool restart) {
+int runScene(const Scene& scene, bool restart, bool overwrite) {
   std::optional<Simulation<D>> sim;  // a restart is built from its checkpoint: nothing is seeded
   if (restart) {
     char path[PETSC_MAX_PATH_LEN] = "";
@@ -54,7 +61,8 @@ int runScene(const Scene& scene, bool restart) {
     CALDERA_PETSC(PetscOptionsGetString(nullptr, nullptr, "-checkpoint", path, sizeof path, &given));
     sim.emplace(PETSC_COMM_WORLD, scene, given ? std::string(path) : checkpointPath(scene));
   } else {
-    sim.emplace(PETSC_COMM_WORLD, scene);
+    sim.emplace(PETSC_COMM_WORLD, scene);  // set-up first: a scene refused here removes nothing
+    if (scene.write_output) clearEarlierRun(PETSC_COMM_WORLD, scene.output_directory, scene.file, overwrite);
   }
   return sim->run(std::cout) ? kExitOk : kExitStopped;
 }
@@ -74,6 +82,19 @@ int main(int argc, char** argv) {
   if (command != "run" && command != "check" && command != "restart") {
     std::cerr << "caldera: " << (command.empty() ? "missing command" : "unknown command '" + command + "'")
               << " (allowed: run, restart, check)\n" << kUsage;
+    return kExitBadInput;
+  }
+  // --overwrite is ours, wherever it stands; PETSc never sees it.
+  bool overwrite = false;
+  for (int k = 2; k < argc; ++k)
+    if (!std::strcmp(argv[k], "--overwrite")) {
+      overwrite = true;
+      std::copy(argv + k + 1, argv + argc + 1, argv + k);  // with the terminating null
+      --argc;
+      --k;
+    }
+  if (overwrite && command == "restart") {
+    std::cerr << "caldera restart: --overwrite is for run (a restart continues its own frames)\n" << kUsage;
     return kExitBadInput;
   }
   if (argc < 3) {
@@ -111,14 +132,20 @@ int main(int argc, char** argv) {
   try {
     const Scene scene = loadScene(path);  // every rank validates; nothing is written on error
     if (command == "check") {
+      // The rule run applies to the output folder, without removing anything.
+      const std::size_t earlier =
+          scene.write_output ? clearEarlierRun(PETSC_COMM_WORLD, scene.output_directory, scene.file, overwrite, false) : 0;
       if (rank == 0) {
         std::cout << describe(scene);
         printEstimate(scene);
+        if (earlier > 0)
+          std::cout << "output: run --overwrite will first remove " << earlier << " file(s) of an earlier run in "
+                    << scene.output_directory << "\n";
       }
     } else {
       installStopHandlers();
       const bool restart = command == "restart";
-      code = scene.dimension == 2 ? runScene<2>(scene, restart) : runScene<3>(scene, restart);
+      code = scene.dimension == 2 ? runScene<2>(scene, restart, overwrite) : runScene<3>(scene, restart, overwrite);
     }
   } catch (const InputError& e) {
     if (rank == 0) std::cerr << "caldera: error: " << e.what() << "\n";
