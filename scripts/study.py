@@ -7,7 +7,9 @@ output frame, its cost is the wall time of the process. Results go to CSV, PNG p
 markdown report with the Pareto front (for a target error, the cheapest settings).
 
   scripts/study.py run scripts/studies/heat.yaml [--ranks N] [--out DIR] [--caldera PATH]
-  scripts/study.py report DIR [DIR ...] [--doc docs/accuracy.md] [--figures docs/figures] [--update]
+  scripts/study.py report DIR [DIR ...] [--doc FILE] [--figures DIR] [--update]
+                                      # writes DIR/report.md and DIR/figures (the first DIR) unless
+                                      # --doc names the document (figures: beside it, in figures/);
                                       # --update: replace these studies in the doc, keep the others
   scripts/study.py report-all [--ranks N] [--caldera PATH]   # run every default study, write docs/accuracy.md
   scripts/study.py list scripts/studies/heat.yaml           # the cases, without running them
@@ -39,10 +41,12 @@ import hashlib
 import json
 import math
 import os
+import queue
 import re
 import shutil
 import subprocess
 import sys
+import threading
 import time
 
 import numpy as np
@@ -500,18 +504,61 @@ def caldera_path(arg):
     sys.exit("caldera not found: build it (scripts/build.sh) or pass --caldera PATH / set CALDERA")
 
 
-def progress(done, total, text, started):
+def progress(done, total, text, case=""):
+    """One status line on stderr: the study's cases done, the running case's own progress."""
     width = 30
     filled = int(width * done / max(total, 1))
-    elapsed = time.time() - started
-    eta = f"{elapsed / done * (total - done):5.0f} s" if done else "    ? s"
-    sys.stderr.write(f"\r[{'#' * filled}{'.' * (width - filled)}] {done}/{total} eta {eta}  {text[:60]:<60}")
+    sys.stderr.write(f"\r[{'#' * filled}{'.' * (width - filled)}] {done}/{total}  {case:<36} {text[:48]:<48}")
     sys.stderr.flush()
     if done == total:
         sys.stderr.write("\n")
 
 
-def run_case(study, case, out, caldera, ranks, force, reanalyse=False):
+FRAME_LINE, FRAME_WALL = re.compile(r"^frame (\d+)/(\d+)\b"), re.compile(r"\bwall ([0-9.eE+-]+) s\b")
+
+
+def case_eta(line, elapsed):
+    """The running case's time left from its own frame lines only (the study's other cases differ
+    too much in cost to say anything about this one): after frame k of N at caldera's wall time W
+    (since its set-up ended; the case's elapsed time if the line has none), W / k * (N - k).
+    Returns (k, N, seconds left) for a frame line, None for any other line."""
+    m = FRAME_LINE.match(line)
+    if not m:
+        return None
+    k, n = int(m.group(1)), int(m.group(2))
+    w = FRAME_WALL.search(line)
+    wall = float(w.group(1)) if w else elapsed
+    return k, n, wall / max(k, 1) * (n - k)
+
+
+def run_caldera(cmd, env, err, show=None):
+    """Runs one case's caldera, stderr to the file `err`; returns (exit code, stdout). While it
+    runs, show(status) gets the case's progress every second: its last frame and its own eta,
+    counted down between frames."""
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=err, text=True, env=env, cwd=ROOT, bufsize=1)
+    lines, lines_in = [], queue.Queue()
+    threading.Thread(target=lambda: [lines_in.put(l) for l in proc.stdout] + [lines_in.put(None)], daemon=True).start()
+    t0, last = time.perf_counter(), None  # last: (k, N, eta, when)
+    while True:
+        try:
+            line = lines_in.get(timeout=1.0)
+        except queue.Empty:  # nothing new: refresh the clock
+            line = ""
+        if line is None:
+            break
+        now = time.perf_counter()
+        if line:
+            lines.append(line)
+            eta = case_eta(line, now - t0)
+            if eta:
+                last = eta + (now,)
+        if show:
+            show(f"case {now - t0:.0f} s, no frame yet" if last is None else
+                 f"case frame {last[0]}/{last[1]}, eta {max(0.0, last[2] - (now - last[3])):.0f} s")
+    return proc.wait(), "".join(lines)
+
+
+def run_case(study, case, out, caldera, ranks, force, reanalyse=False, progress_of=None):
     kind = KINDS[study["kind"]]
     folder = os.path.join(out, "cases", case["id"])
     result_path = os.path.join(folder, "result.json")
@@ -545,26 +592,30 @@ def run_case(study, case, out, caldera, ranks, force, reanalyse=False):
     cmd += [caldera, "run", scene_path] + str(case["settings"].get("petsc", "")).split()
     env = dict(os.environ, **MPI_ENV)
     t0 = time.perf_counter()
-    proc = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env, cwd=ROOT)
+    with open(os.path.join(folder, "stderr.txt"), "w+") as err:  # a file: a full pipe would block caldera
+        returncode, stdout = run_caldera(cmd, env, err, progress_of)
+        err.seek(0)
+        stderr = err.read()
+    os.remove(os.path.join(folder, "stderr.txt"))
     wall = time.perf_counter() - t0
     with open(os.path.join(folder, "log.txt"), "w") as f:
-        f.write(" ".join(cmd) + "\n" + proc.stdout + proc.stderr)
+        f.write(" ".join(cmd) + "\n" + stdout + stderr)
     result = {"id": case["id"], "settings": case["settings"], "base": study["base"], "sweeps": case["sweeps"], "ranks": ranks,
-              "wall_seconds": wall, "exit_code": proc.returncode, "command": " ".join(cmd)}
+              "wall_seconds": wall, "exit_code": returncode, "command": " ".join(cmd)}
     result.update(extra)
-    m = re.search(r"caldera: \dD, (\d+) particles", proc.stdout)
+    m = re.search(r"caldera: \dD, (\d+) particles", stdout)
     if m:
         result["particles"] = int(m.group(1))
-    m = SUMMARY.search(proc.stdout)
+    m = SUMMARY.search(stdout)
     if m:
         result.update(steps=int(m.group(1)), particle_steps=int(m.group(2)), particle_steps_per_s=float(m.group(3)))
-    if proc.returncode == 0:
+    if returncode == 0:
         try:
             result.update(kind.analyse(study, case["settings"], folder, scene))
         except Exception as e:  # a broken frame is a failed case, not a crashed study
             result.update(exit_code=-1, failure=f"analysis: {e}")
     else:
-        result["failure"] = (proc.stderr.strip().splitlines() or ["?"])[-1]
+        result["failure"] = (stderr.strip().splitlines() or ["?"])[-1]
     for frame in os.listdir(folder):  # keep the last frame only (the study folder stays small)
         if re.fullmatch(r"frame_\d+\.h5", frame) and frame != max(
                 f for f in os.listdir(folder) if re.fullmatch(r"frame_\d+\.h5", f)) and frame != "frame_00000.h5":
@@ -580,15 +631,16 @@ def run_study(path, out, caldera, ranks, force, reanalyse=False):
     os.makedirs(out, exist_ok=True)
     shutil.copy(path, os.path.join(out, "study.yaml"))
     cases = expand_cases(study)
-    results, started = [], time.time()
+    results = []
     print(f"study {study['name']}: {len(cases)} cases, {ranks} rank(s), folder {out}")
     for i, case in enumerate(cases):
-        progress(i, len(cases), case["id"], started)
-        r, reused = run_case(study, case, out, caldera, ranks, force, reanalyse)
+        progress(i, len(cases), case["id"])
+        r, reused = run_case(study, case, out, caldera, ranks, force, reanalyse,
+                             lambda status: progress(i, len(cases), case["id"], status))
         results.append(r)
         if r.get("exit_code") != 0:
             sys.stderr.write(f"\ncase {case['id']} failed: {r.get('failure')}\n")
-    progress(len(cases), len(cases), "done", started)
+    progress(len(cases), len(cases), "done")
     write_results(study, results, out)
     return out
 
@@ -1081,7 +1133,8 @@ def parse_report(text):
             guides[m.group(1)] = block.strip("\n").split("\n")
     # The reproduce command lists the folders; a study's default folder where it does not (report-all).
     command = re.search(r"```\n(scripts/study.py report .*?)\n```", head, re.S)
-    listed = [w for w in command.group(1).split()[2:] if w != "\\"] if command else []
+    words = [w for w in command.group(1).split()[2:] if w != "\\"] if command else []
+    listed = [w for k, w in enumerate(words) if not w.startswith("--") and not (k and words[k - 1] == "--doc")]
     names = list(dict.fromkeys(list(sections) + list(guides)))
     if len(listed) == len(names):  # report_text lists them in this order
         return dict(zip(names, listed)), guides, sections
@@ -1090,7 +1143,15 @@ def parse_report(text):
     return folders, guides, sections
 
 
+def report_paths(outs, doc=None, figures=None):
+    """Where `report` writes: --doc, else report.md in the first study folder (never into the
+    repository unless asked); --figures, else figures/ beside the document."""
+    doc = doc or os.path.join(outs[0], "report.md")
+    return doc, figures or os.path.join(os.path.dirname(os.path.abspath(doc)), "figures")
+
+
 def report(outs, doc, figures, update=False):
+    doc, figures = report_paths(outs, doc, figures)
     doc_dir = os.path.dirname(os.path.abspath(doc))
     folders, guides, sections = {}, {}, {}
     for out in outs:
@@ -1110,16 +1171,17 @@ def report(outs, doc, figures, update=False):
     if update and os.path.exists(doc):
         with open(doc) as f:
             old = f.read()
-    text = report_text(folders, guides, sections, old)
+    inside = os.path.abspath(doc).startswith(ROOT + os.sep)
+    text = report_text(folders, guides, sections, old, os.path.relpath(doc, ROOT) if inside else os.path.abspath(doc))
     with open(doc, "w") as f:
         f.write(text)
     print(f"wrote {doc} and figures in {figures}")
 
 
-def report_text(folders, guides, sections, old=None):
+def report_text(folders, guides, sections, old=None, doc=None):
     """The document of these studies (dicts by study name: report folder, guidance lines, section
     lines). With the text of an old report, its other studies are kept in their order and these
-    replace them by name or follow them."""
+    replace them by name or follow them. doc: the document's path, for the reproduce command."""
     if old is not None:
         old_folders, old_guides, old_sections = parse_report(old)
         folders = {**old_folders, **folders}
@@ -1127,7 +1189,7 @@ def report_text(folders, guides, sections, old=None):
         sections = {**old_sections, **sections}
     names = list(dict.fromkeys(list(sections) + list(guides)))
     command, line = [], "scripts/study.py report"
-    for f in (folders[n] for n in names if n in folders):
+    for f in [folders[n] for n in names if n in folders] + (["--doc " + doc] if doc else []):
         if len(line) + len(f) > 108:
             command.append(line + " \\")
             line = "   "
@@ -1168,8 +1230,9 @@ def main():
     g.add_argument("folder")
     p = sub.add_parser("report", help="CSV, plots and markdown from finished study folders")
     p.add_argument("folders", nargs="+")
-    p.add_argument("--doc", default=os.path.join(ROOT, "docs", "accuracy.md"))
-    p.add_argument("--figures", default=os.path.join(ROOT, "docs", "figures"))
+    p.add_argument("--doc", help="the document to write (default: report.md in the first folder; "
+                   "the repository's is docs/accuracy.md, with --update)")
+    p.add_argument("--figures", help="where the plots go (default: figures/ beside the document)")
     p.add_argument("--update", action="store_true",
                    help="replace only these studies in an existing --doc; keep its other studies")
     a = sub.add_parser("report-all", help="run the default studies and write docs/accuracy.md")
@@ -1191,7 +1254,8 @@ def main():
         print(f"wrote {args.folder}/scene.yaml")
     elif args.command == "run":
         out = run_study(args.study, args.out, caldera_path(args.caldera), args.ranks, args.force, args.reanalyse)
-        print(f"results: {out}/results.csv; report: scripts/study.py report {out}")
+        print(f"results: {out}/results.csv; report: scripts/study.py report {out} (writes {out}/report.md; "
+              f"--doc docs/accuracy.md --update puts it into the repository's document)")
     elif args.command == "report":
         report(args.folders, args.doc, args.figures, args.update)
     elif args.command == "report-all":
