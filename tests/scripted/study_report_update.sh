@@ -2,7 +2,8 @@
 # scripts/study.py report --update: the given studies replace their guidance and section in an
 # existing document (by study name, whatever folder they come from), or follow the others; the
 # others stay as they were, in their order, guidance without a section included, and the reproduce
-# command lists each study's folder once. A document that is not a report is refused.
+# command lists each study's folder once (and the document after --doc). A document that is not a
+# report is refused. Without --doc, report writes into the first study folder.
 # usage: bash study_report_update.sh <caldera> <source-dir>
 set -u
 /usr/bin/python3 - "$2" <<'PY'
@@ -38,6 +39,12 @@ expect("a new one follows", sections["sand-floor"][-1] == "table of sand-floor n
 expect("the old text of the replaced study is gone", "sand old" not in new)
 expect("no double blank lines", "\n\n\n" not in new)
 expect("an update with nothing new changes nothing", study.report_text({}, {}, {}, new) == new)
+with_doc = study.report_text({}, {}, {}, new, "docs/accuracy.md")
+expect("the reproduce command names --doc, which is not read as a folder",
+       "--doc docs/accuracy.md\n```" in with_doc and study.parse_report(with_doc)[0] == folders)
+expect("report's default document is report.md in the first study folder, figures beside it",
+       study.report_paths(["/x/s1", "/x/s2"]) == ("/x/s1/report.md", "/x/s1/figures")
+       and study.report_paths(["/x/s1"], "/d/a.md") == ("/d/a.md", "/d/figures"))
 legacy = re.sub(r"```\n.*?\n```", "```\nscripts/study.py report-all\n```", new, count=1, flags=re.S)
 expect("a report-all document gives the default folders",
        study.parse_report(legacy)[0]["sand"] == "output/studies/sand")
