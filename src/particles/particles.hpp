@@ -33,7 +33,7 @@ class Particles {
   Particles() {
     id = add("id", 1, FieldKind::Integer, "1");
     material = add("material", 1, FieldKind::Integer, "1");
-    mass = add("mass", 1, FieldKind::Real, "kg");
+    mass = add("mass", 1, FieldKind::Real, D == 2 ? "kg/m" : "kg");  // 2D: per metre of depth
     volume0 = add("volume0", 1, FieldKind::Real, D == 2 ? "m^2" : "m^3");
     x = add("position", D, FieldKind::Real, "m");
     v = add("velocity", D, FieldKind::Real, "m/s");

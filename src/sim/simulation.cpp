@@ -58,7 +58,7 @@ SceneFields<D> addSceneFields(const Scene& scene, const std::vector<Material>& m
   }
   if (scene.has(Effect::Heat)) f.temperature = P.add("temperature", 1, FieldKind::Real, "K");
   if (scene.has(Effect::PhaseChange)) {
-    f.latentHeat = P.add("latent_heat", 1, FieldKind::Real, "J");
+    f.latentHeat = P.add("latent_heat", 1, FieldKind::Real, D == 2 ? "J/m" : "J");  // L m f; 2D: per metre of depth
     f.liquidFraction = P.add("liquid_fraction", 1, FieldKind::Real, "1");
   }
   // The heat solver's own fields (the affine transfer's gradient, BDF2's history); HeatConduction
