@@ -14,6 +14,7 @@
 #include "core/error.hpp"
 #include "core/petsc_check.hpp"
 #include "io/earlier_frames.hpp"
+#include "particles/start_warnings.hpp"
 #include "scene/scene.hpp"
 #include "sim/simulation.hpp"
 #include "sim/stop_request.hpp"
@@ -131,6 +132,8 @@ int main(int argc, char** argv) {
   int code = kExitOk;
   try {
     const Scene scene = loadScene(path);  // every rank validates; nothing is written on error
+    if (rank == 0 && command != "restart")  // pitfalls of the initial state that are not errors
+      for (const std::string& w : startWarnings(scene)) std::cerr << "caldera: warning: " << w << "\n";
     if (command == "check") {
       // The rule run applies to the output folder, without removing anything.
       const std::size_t earlier =

@@ -112,6 +112,13 @@ std::vector<std::uint64_t> countBodies(const Scene& scene) {
 
 }  // namespace
 
+void visitSeeds(const Scene& scene, std::size_t b, const std::function<void(const double*, double)>& visit) {
+  if (scene.dimension == 2)
+    visitBody<2>(scene, scene.bodies[b], [&](const Point<2>& pt) { visit(pt.x.data(), pt.temperature); });
+  else
+    visitBody<3>(scene, scene.bodies[b], [&](const Point<3>& pt) { visit(pt.x.data(), pt.temperature); });
+}
+
 std::vector<std::uint64_t> countParticles(const Scene& scene) {
   return scene.dimension == 2 ? countBodies<2>(scene) : countBodies<3>(scene);
 }

@@ -9,6 +9,7 @@
 #include <mpi.h>
 
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 namespace caldera {
@@ -17,6 +18,10 @@ namespace caldera {
 // Throws InputError naming the body for a body that holds no particles or a particle whose state
 // is not finite (mass and volume > 0).
 std::vector<std::uint64_t> countParticles(const Scene& scene);
+
+// Calls visit(x, temperature) for every particle that body `b` seeds, in seeding order (x: the
+// scene's dimension of coordinates): checks of the initial state without seeding (start_warnings).
+void visitSeeds(const Scene& scene, std::size_t b, const std::function<void(const double* x, double temperature)>& visit);
 
 // Adds this rank's share of every body's particles: id, material, mass, volume0, position,
 // velocity, and the initial temperature when `temperature` is a valid field id.
