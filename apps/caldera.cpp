@@ -132,8 +132,11 @@ int main(int argc, char** argv) {
   int code = kExitOk;
   try {
     const Scene scene = loadScene(path);  // every rank validates; nothing is written on error
-    if (rank == 0 && command != "restart")  // pitfalls of the initial state that are not errors
-      for (const std::string& w : startWarnings(scene)) std::cerr << "caldera: warning: " << w << "\n";
+    // Pitfalls of the initial state that are not errors. Every rank looks (as every rank seeds), so
+    // that a file that fails to read fails everywhere; rank 0 prints.
+    if (command != "restart")
+      for (const std::string& w : startWarnings(scene))
+        if (rank == 0) std::cerr << "caldera: warning: " << w << "\n";
     if (command == "check") {
       // The rule run applies to the output folder, without removing anything.
       const std::size_t earlier =
