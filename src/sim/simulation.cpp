@@ -1,4 +1,5 @@
 #include "sim/simulation.hpp"
+#include "sim/step_sizes.hpp"
 
 #include "core/error.hpp"
 #include "core/petsc_check.hpp"
@@ -633,12 +634,16 @@ bool Simulation<D>::run(std::ostream& out) {
   if (scene_.write_output) writer_ = std::make_unique<FrameWriter<D>>(comm_, scene_.output_directory);
   if (step_ == 0) writeFrame(0);
   const int firstFrame = frame_ + 1;
+  const double startTime = time_;
+  const long startStep = step_;
+  StepSizes runSteps(false);  // this run's steps, for the summary
   bool solveOptionsChecked = false;  // options read only during a solve are checked after the first one
   const long solvesBefore = heatSolves_;
   for (int frame = firstFrame; frame <= scene_.frames; ++frame) {
     const double target = frame * frameTime;
     const long firstStep = step_;
     const long heatIterationsBefore = heatIterations_, heatSolvesBefore = heatSolves_;
+    StepSizes frameSteps(true);
     while (time_ < target - 1e-12 * frameTime) {
       // Take the rest of the frame when it is within 0.1 % of a stable step (no sliver steps).
       const double stable = stableTimeStep(), rest = target - time_;
@@ -647,6 +652,8 @@ bool Simulation<D>::run(std::ostream& out) {
         throw NumericalError("step " + std::to_string(step_) + ", t = " + std::to_string(time_) + ": dt = " +
                              std::to_string(dt) + " fell below time.dt_min");
       step(dt, dt == rest);  // heat catches up at the end of a frame
+      frameSteps.add(dt, dt == rest && dt < stable);
+      runSteps.add(dt, dt == rest && dt < stable);
       if (!solveOptionsChecked && (!heat_ || heatSolves_ > solvesBefore)) {
         refuseUnusedOptions(true);
         solveOptionsChecked = true;
@@ -670,7 +677,8 @@ bool Simulation<D>::run(std::ostream& out) {
     }
     const double wall = MPI_Wtime() - start;
     std::ostringstream os;
-    os << std::setprecision(4) << "frame " << frame << "/" << scene_.frames << "  t " << time_ << "  dt " << lastDt_
+    os << std::setprecision(4) << "frame " << frame << "/" << scene_.frames << "  t " << time_ << "  dt "
+       << frameSteps.median() << " (min " << frameSteps.smallest() << ")"
        << "  steps " << step_ - firstStep << "  particles " << totals().particles;
     if (heat_) os << "  heat solves " << heatSolves_ - heatSolvesBefore << "  ksp its " << heatIterations_ - heatIterationsBefore;
     if (returnCase_ >= 0) os << "  projected " << plasticityReport_.projected;
@@ -679,6 +687,14 @@ bool Simulation<D>::run(std::ostream& out) {
     say(os.str());
   }
   say(summary());
+  {
+    std::ostringstream os;
+    os << std::setprecision(4) << "wall time " << MPI_Wtime() - start << " s (this run, after set-up); "
+       << step_ - startStep << " steps over " << time_ - startTime << " s: dt min " << runSteps.smallest()
+       << ", mean " << (step_ > startStep ? (time_ - startTime) / (step_ - startStep) : 0.0) << ", max "
+       << runSteps.largest() << " s (min and max without the steps that only close a frame)\n";
+    say(os.str());
+  }
   return true;
 }
 
