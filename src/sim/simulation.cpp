@@ -1,4 +1,5 @@
 #include "sim/simulation.hpp"
+#include "sim/step_sizes.hpp"
 
 #include "core/error.hpp"
 #include "core/petsc_check.hpp"
@@ -58,7 +59,7 @@ SceneFields<D> addSceneFields(const Scene& scene, const std::vector<Material>& m
   }
   if (scene.has(Effect::Heat)) f.temperature = P.add("temperature", 1, FieldKind::Real, "K");
   if (scene.has(Effect::PhaseChange)) {
-    f.latentHeat = P.add("latent_heat", 1, FieldKind::Real, "J");
+    f.latentHeat = P.add("latent_heat", 1, FieldKind::Real, D == 2 ? "J/m" : "J");  // L m f; 2D: per metre of depth
     f.liquidFraction = P.add("liquid_fraction", 1, FieldKind::Real, "1");
   }
   // The heat solver's own fields (the affine transfer's gradient, BDF2's history); HeatConduction
@@ -518,6 +519,9 @@ bool Simulation<D>::run(std::ostream& out) {
   if (scene_.write_output) writer_ = std::make_unique<FrameWriter<D>>(comm_, scene_.output_directory);
   if (step_ == 0) writeFrame(0);
   const int firstFrame = frame_ + 1;
+  const double startTime = time_;
+  const long startStep = step_;
+  StepSizes runSteps(false);  // this run's steps, for the summary
   bool solveOptionsChecked = false;  // options read only during a solve are checked after the first one
   const long solvesBefore = heatSolves_;
   for (int frame = firstFrame; frame <= scene_.frames; ++frame) {
@@ -525,6 +529,7 @@ bool Simulation<D>::run(std::ostream& out) {
     const long firstStep = step_;
     const long heatIterationsBefore = heatIterations_, heatSolvesBefore = heatSolves_;
     const NewtonReport newtonBefore = newton() ? *newton() : NewtonReport{};
+    StepSizes frameSteps(true);
     while (time_ < target - 1e-12 * frameTime) {
       // Take the rest of the frame when it is within 0.1 % of a stable step (no sliver steps).
       const double stable = stableTimeStep(), rest = target - time_;
@@ -533,6 +538,8 @@ bool Simulation<D>::run(std::ostream& out) {
         throw NumericalError("step " + std::to_string(step_) + ", t = " + std::to_string(time_) + ": dt = " +
                              std::to_string(dt) + " fell below time.dt_min");
       const double taken = step(dt, dt == rest);  // heat catches up at the end of a frame
+      frameSteps.add(taken, taken == rest && taken < stable);
+      runSteps.add(taken, taken == rest && taken < stable);
       const bool solved = (!heat_ || heatSolves_ > solvesBefore) && (!newton() || newton()->krylov > 0);
       if (!solveOptionsChecked && solved) {
         refuseUnusedOptions(true);
@@ -557,7 +564,8 @@ bool Simulation<D>::run(std::ostream& out) {
     }
     const double wall = MPI_Wtime() - start;
     std::ostringstream os;
-    os << std::setprecision(4) << "frame " << frame << "/" << scene_.frames << "  t " << time_ << "  dt " << lastDt_
+    os << std::setprecision(4) << "frame " << frame << "/" << scene_.frames << "  t " << time_ << "  dt "
+       << frameSteps.median() << " (min " << frameSteps.smallest() << ")"
        << "  steps " << step_ - firstStep << "  particles " << totals().particles;
     if (heat_) os << "  heat solves " << heatSolves_ - heatSolvesBefore << "  ksp its " << heatIterations_ - heatIterationsBefore;
     if (newton())
@@ -570,6 +578,14 @@ bool Simulation<D>::run(std::ostream& out) {
   }
   if (!solveOptionsChecked) refuseUnusedOptions(true);  // no solve ran (a free fall needs no Newton step)
   say(summary());
+  {
+    std::ostringstream os;
+    os << std::setprecision(4) << "wall time " << MPI_Wtime() - start << " s (this run, after set-up); "
+       << step_ - startStep << " steps over " << time_ - startTime << " s: dt min " << runSteps.smallest()
+       << ", mean " << (step_ > startStep ? (time_ - startTime) / (step_ - startStep) : 0.0) << ", max "
+       << runSteps.largest() << " s (min and max without the steps that only close a frame)\n";
+    say(os.str());
+  }
   return true;
 }
 
