@@ -493,6 +493,7 @@ KINDS = {"heat_mode": HeatMode, "heat_mode_rotated": HeatModeRotated, "sand_coll
 # Running
 
 SUMMARY = re.compile(r"steps (\d+), particle-steps (\d+), particle-steps/s ([0-9.eE+-]+) \((\d+) rank")
+NEWTON = re.compile(r"^implicit: \d+ solves .*?Newton (\d+) .*?Krylov (\d+) .*?(\d+) retries", re.M)
 
 
 def caldera_path(arg):
@@ -609,6 +610,9 @@ def run_case(study, case, out, caldera, ranks, force, reanalyse=False, progress_
     m = SUMMARY.search(stdout)
     if m:
         result.update(steps=int(m.group(1)), particle_steps=int(m.group(2)), particle_steps_per_s=float(m.group(3)))
+    m = NEWTON.search(stdout)
+    if m:  # the implicit integrator's solves
+        result.update(newton=int(m.group(1)), krylov=int(m.group(2)), retries=int(m.group(3)))
     if returncode == 0:
         try:
             result.update(kind.analyse(study, case["settings"], folder, scene))

@@ -317,6 +317,19 @@ void BackwardEulerSolver<D>::resizeObjects() {
     CALDERA_PETSC(MatSetSizes(H_, m.n * D, m.n * D, m.N * D, m.N * D));
     CALDERA_PETSC(MatSetBlockSize(H_, D));
     CALDERA_PETSC(MatSetType(H_, MATAIJ));
+    // The rigid-body modes of the nodes, for algebraic multigrid (GAMG's near-null space).
+    PetscVec coordinates;
+    CALDERA_PETSC(VecCreateMPI(comm_, m.n * D, m.N * D, &coordinates));
+    CALDERA_PETSC(VecSetBlockSize(coordinates, D));
+    PetscScalar* c;
+    CALDERA_PETSC(VecGetArray(coordinates, &c));
+    for (PetscInt k = 0; k < m.n; ++k) Eigen::Map<Vec<D>>(c + k * D) = grid_.nodePosition(m.nodeOfDof[k]);
+    CALDERA_PETSC(VecRestoreArray(coordinates, &c));
+    MatNullSpace rigid;
+    CALDERA_PETSC(MatNullSpaceCreateRigidBody(coordinates, &rigid));
+    CALDERA_PETSC(MatSetNearNullSpace(H_, rigid));
+    CALDERA_PETSC(MatNullSpaceDestroy(&rigid));
+    CALDERA_PETSC(VecDestroy(&coordinates));
   } else {
     CALDERA_PETSC(MatCreateShell(comm_, m.n * D, m.n * D, m.N * D, m.N * D, this, &H_));
     CALDERA_PETSC(MatSetBlockSize(H_, D));
