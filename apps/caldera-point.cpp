@@ -11,6 +11,11 @@
 //
 // Exit codes: 0 ok, 2 bad input (a bad option, or any bad batch line), 3 numerical failure.
 #include <algorithm>
+#include <cerrno>
+#include <csignal>
+#include <cstring>
+#include <optional>
+#include <stdexcept>
 #include <time.h>
 #include <cstdio>
 #include <fstream>
@@ -21,6 +26,7 @@
 #include <vector>
 
 #include "core/error.hpp"
+#include "core/strict_number.hpp"
 #include "material/elasticity.hpp"
 #include "material/point_batch.hpp"
 #include "material/point_path.hpp"
@@ -60,15 +66,9 @@ std::map<std::string, std::string> parseOptions(int argc, char** argv, const std
 }
 
 double toDouble(const std::string& key, const std::string& s) {
-  std::size_t used = 0;
-  double v;
-  try {
-    v = std::stod(s, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used == 0 || used != s.size()) throw InputError("option " + key + " needs a number, got '" + s + "'");
-  return v;
+  const std::optional<double> v = strictNumber(s);  // as scene files: no "1.5abc", inf, nan or hex
+  if (!v) throw InputError("option " + key + " needs a finite decimal number (such as 2, -0.5, 1e-3), got '" + s + "'");
+  return *v;
 }
 
 int toInt(const std::string& key, const std::string& s) {
@@ -154,14 +154,22 @@ int runPathMode(int argc, char** argv) {
   if (output == "-") {
     writePathCsv(records, p.dim, std::cout);
   } else {
+    // Atomically: <output>.tmp, renamed over <output> once complete; a failed write (disk full,
+    // ulimit -f) removes the .tmp and leaves any earlier <output> as it was (exit 1).
     const std::string tmp = output + ".tmp";
-    {
-      std::ofstream out(tmp);
-      if (!out) throw InputError("option --output: cannot write '" + output + "'");
-      writePathCsv(records, p.dim, out);
-      if (!out) throw InputError("option --output: write to '" + output + "' failed");
+    std::ofstream out(tmp);
+    if (!out) throw InputError("option --output: cannot create '" + tmp + "': " + std::strerror(errno));
+    writePathCsv(records, p.dim, out);
+    out.close();
+    if (!out) {
+      std::remove(tmp.c_str());
+      throw std::runtime_error("option --output: writing '" + tmp + "' failed (disk full or file size limit?)");
     }
-    std::rename(tmp.c_str(), output.c_str());
+    if (std::rename(tmp.c_str(), output.c_str()) != 0) {
+      const int err = errno;
+      std::remove(tmp.c_str());
+      throw std::runtime_error("option --output: cannot rename '" + tmp + "' to '" + output + "': " + std::strerror(err));
+    }
   }
   return kExitOk;
 }
@@ -240,6 +248,9 @@ int runBatchMode(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // Past the file-size limit (ulimit -f) a write fails with EFBIG and is reported, instead of
+  // SIGXFSZ killing the program with the .tmp left behind.
+  std::signal(SIGXFSZ, SIG_IGN);
   try {
     const std::string mode = argc > 1 ? argv[1] : "";
     if (mode == "path") return runPathMode(argc, argv);

@@ -7,6 +7,7 @@
 #include "core/petsc_check.hpp"
 #include "heat/heat_geometry.hpp"
 #include "heat/heat_operator.hpp"
+#include "heat/ksp_tolerances.hpp"
 #include "particles/particles.hpp"
 #include "transfer/stencil.hpp"
 
@@ -48,6 +49,7 @@ class HeatSolver {
     CALDERA_PETSC(KSPSetNormType(ksp, KSP_NORM_UNPRECONDITIONED));
     CALDERA_PETSC(KSPSetInitialGuessNonzero(ksp, PETSC_TRUE));  // theta^n is a good first guess
     CALDERA_PETSC_AS(InputError, KSPSetFromOptions(ksp));  // the user's -heat_ options
+    checkKspTolerances(ksp);
     PetscInt maxit;
     CALDERA_PETSC(KSPGetTolerances(ksp, nullptr, nullptr, nullptr, &maxit));
     history.assign(std::min<PetscInt>(maxit, 100000) + 1, 0);

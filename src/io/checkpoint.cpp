@@ -18,6 +18,8 @@
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
+#include <utility>
+#include <vector>
 
 namespace caldera {
 
@@ -250,7 +252,25 @@ void checkRestoredState(MPI_Comm comm, const std::string& path, const Particles<
     const double* volume = P.data(P.volume0);
     const double* material = P.data(P.material);
     const FieldId F = P.find("F");
+    // The physical range of the effects' fields (present only with their effect).
+    struct Range {
+      const char* name;
+      double lo, hi;
+      bool open;  // lo excluded
+      const char* allowed;
+    };
+    std::vector<std::pair<const double*, Range>> ranges;
+    for (const Range& r : {Range{"temperature", 0, HUGE_VAL, true, "> 0 K"},
+                           Range{"temperature_previous", 0, HUGE_VAL, true, "> 0 K"},
+                           Range{"plastic_strain", 0, HUGE_VAL, false, ">= 0"},
+                           Range{"wave_speed", 0, HUGE_VAL, false, ">= 0 m/s"},
+                           Range{"latent_heat", 0, HUGE_VAL, false, ">= 0 J"},
+                           Range{"liquid_fraction", 0, 1, false, "in [0, 1]"}})
+      if (P.find(r.name) >= 0) ranges.emplace_back(P.data(P.find(r.name)), r);
     for (std::size_t p = 0; p < P.size(); ++p) {
+      for (const auto& [values, r] : ranges)
+        if (!((r.open ? values[p] > r.lo : values[p] >= r.lo) && values[p] <= r.hi))
+          bad(r.name, p, "has " + std::string(r.name) + " " + num(values[p]) + ", not " + r.allowed);
       for (const Field& f : P.fields())
         for (int c = 0; f.kind == FieldKind::Real && c < f.components; ++c)
           if (!std::isfinite(f.values[p * f.components + c])) bad(f.name, p, "has a non-finite value");

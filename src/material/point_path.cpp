@@ -3,10 +3,12 @@
 #include <cmath>
 #include <cstdio>
 #include <istream>
+#include <optional>
 #include <ostream>
 #include <sstream>
 
 #include "core/error.hpp"
+#include "core/strict_number.hpp"
 #include "material/return_mapping.hpp"
 
 namespace caldera {
@@ -146,12 +148,26 @@ std::string g17(double x) {
 
 }  // namespace
 
+double maxPathStrain(PathKind path) {
+  // Principal log stretches up to kMaxLogStretch: the stretch e^300 ~ 2e130 and its square (the
+  // SVD's F^T F) stay finite, as do their inverses. Shear γ stretches by e^asinh(γ/2).
+  constexpr double kMaxLogStretch = 300;
+  return path == PathKind::Shear ? 2 * std::sinh(kMaxLogStretch) : kMaxLogStretch;
+}
+
 std::vector<PathRecord> runPath(const PathOptions& o) {
   validate(o.elasticity, "path");
   if (!isHencky(o.elasticity.model)) throw InputError("path: the return mapping needs a Hencky model");
   if (o.dim != 2 && o.dim != 3) throw InputError("path: dim must be 2 or 3");
   if (o.path != PathKind::Table && o.steps < 1) throw InputError("path: steps must be >= 1");
-  if (!std::isfinite(o.max_strain)) throw InputError("path: max strain must be finite");
+  const double limit = maxPathStrain(o.path);
+  if (!(std::fabs(o.max_strain) <= limit)) {
+    std::ostringstream os;
+    os << "path: --max-strain " << o.max_strain << " is beyond what the model represents: |strain| <= " << limit
+       << (o.path == PathKind::Shear ? " (shear γ" : " (log strain")
+       << " whose largest principal stretch is e^300: F^T F stays finite in the SVD)";
+    throw InputError(os.str());
+  }
   if (!(std::isfinite(o.confining_pressure) && o.confining_pressure >= 0))
     throw InputError("path: confining pressure must be >= 0");
   if (o.yield.mu_of_I && !(std::isfinite(o.dt) && o.dt > 0))
@@ -193,23 +209,22 @@ std::vector<std::vector<double>> readDeformationTable(std::istream& in, int dim,
       continue;
     std::vector<double> row;
     std::stringstream ss(line);
-    std::string cell;
-    bool numeric = true;
+    std::string cell, bad;
+    bool meantAsNumbers = false;  // a header names its columns; a row that starts like numbers is data
     while (std::getline(ss, cell, ',')) {
-      char* end = nullptr;
-      const double v = std::strtod(cell.c_str(), &end);
-      if (end == cell.c_str() || cell.find_first_not_of(" \t\r", end - cell.c_str()) != std::string::npos) {
-        numeric = false;
-        break;
-      }
-      row.push_back(v);
+      const std::optional<double> v = strictNumber(cell);
+      meantAsNumbers = meantAsNumbers || looksNumeric(cell);
+      if (v) row.push_back(*v);
+      else if (bad.empty()) bad = cell;
     }
-    if (!numeric) {
-      if (headerAllowed) {  // a header line before the first row
+    if (!bad.empty()) {
+      if (headerAllowed && !meantAsNumbers) {  // a header line before the first row
         headerAllowed = false;
         continue;
       }
-      throw InputError(name + ":" + std::to_string(n) + ": not a number");
+      throw InputError(name + ":" + std::to_string(n) + ": '" + bad +
+                       "' is not a number (allowed: finite decimals such as 1, -0.5, 2.5e-3; the first line may be "
+                       "a header of column names)");
     }
     headerAllowed = false;
     if (int(row.size()) != dim * dim)

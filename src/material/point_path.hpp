@@ -40,11 +40,17 @@ struct PathRecord {
   std::optional<double> dilation;              // volume correction only: the stored ln J_P
 };
 
+// Throws InputError for an option out of range, among them |max_strain| > maxPathStrain(path).
 std::vector<PathRecord> runPath(const PathOptions& options);
+// The largest |max_strain| a path's end state represents in double precision: principal log
+// stretches up to 300 (uniaxial, triaxial: the log strain itself; shear: γ = 2 sinh 300).
+double maxPathStrain(PathKind path);
 // Columns as docs/sand.md lists them; with μ(I) also I and mu, with the volume correction dilation.
 void writePathCsv(const std::vector<PathRecord>& records, int dim, std::ostream& out);
 
-// Reads rows of dim² numbers (comma separated; '#' comments and a non-numeric header skipped).
+// Reads rows of dim² numbers (comma separated; '#' comments and a header of column names skipped).
+// Numbers are read as strictly as scene files (core/strict_number.hpp): "1.5abc" or "1..0" is an
+// InputError naming the line, also on the first line (a header's cells do not start like numbers).
 std::vector<std::vector<double>> readDeformationTable(std::istream& in, int dim, const std::string& name);
 
 }  // namespace caldera

@@ -11,6 +11,7 @@
 
 #include "core/error.hpp"
 #include "material/model.hpp"
+#include "scene/grid_limits.hpp"
 #include "scene/particle_file.hpp"
 #include "scene/yaml_check.hpp"
 
@@ -182,6 +183,7 @@ class SceneReader {
     readDomain();
     s_.kernel = static_cast<KernelOrder>(
         1 + indexIn(choicesOf("kernel"), root_["kernel"].choice("quadratic", choicesOf("kernel"))));
+    checkGridLimits();
     requireEffect(root_["flip_blend"], Effect::Mechanics);
     s_.flip_blend = root_["flip_blend"].number(0, interval(0, 1, false, false));
     readTime();
@@ -254,6 +256,16 @@ class SceneReader {
                      fmt(s_.upper[a] - s_.lower[a]) + ") is not a whole number of cells of dx (" +
                      fmt(cells) + " cells); choose dx = extent / n");
     }
+  }
+
+  // The lattice limits (scene/grid_limits.hpp): after the kernel, which sets the block size needed.
+  void checkGridLimits() const {
+    const Field d = root_["domain"];
+    const std::string block = blockSizeProblem(s_);
+    if (!block.empty()) (d.has("block_size") ? d["block_size"] : d).fail(block);
+    std::string key;
+    const std::string extent = domainProblem(s_, key);
+    if (!extent.empty()) d[key].fail(extent);
   }
 
   void readTime() {

@@ -4,6 +4,7 @@
 #include "core/petsc_check.hpp"
 #include "grid/particle_order.hpp"
 #include "io/checkpoint.hpp"
+#include "io/checkpoint_state_checks.hpp"
 #include "io/output.hpp"
 #include "parallel/metis_partition.hpp"
 #include "parallel/migration.hpp"
@@ -593,6 +594,7 @@ void Simulation<D>::restore(const std::string& path) {
   checkRestoredState<D>(comm_, path, c.particles, lattice_.lower, toVec<D>(scene_.upper),
                         static_cast<int>(materials_.size()));
   if (temperature_ >= 0 && !c.state.heat) throw InputError(path + ": the checkpoint holds no heat state (group /heat)");
+  checkCheckpointState(path, c.state, scene_);
   P_ = std::move(c.particles);
   time_ = c.state.time;
   step_ = c.state.step;
@@ -629,7 +631,7 @@ bool Simulation<D>::run(std::ostream& out) {
   // missing checkpoint) leaves nothing behind.
   if (heat_ && heat_->operatorMatrix(grid_, 1, 1, scene_.dt_max))
     CALDERA_PETSC_AS(NumericalError, KSPSetUp(heat_->solver()));
-  refuseUnusedOptions(false);
+  refuseUnusedOptions(false, heat_ ? heat_->solver() : nullptr);
   if (scene_.write_output) writer_ = std::make_unique<FrameWriter<D>>(comm_, scene_.output_directory);
   if (step_ == 0) writeFrame(0);
   const int firstFrame = frame_ + 1;

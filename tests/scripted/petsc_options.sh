@@ -5,6 +5,10 @@
 #    misspelt report option) is exit 2 naming it;
 #  - a bad type or value, a missing -options_file: exit 2 with one line, no PETSc traceback, no
 #    MPI_ABORT; nothing written (no output folder);
+#  - a tolerance out of its range (rtol not in (0, 1), atol < 0, max_it <= 0, divtol < 1): exit 2
+#    naming the option, nothing written;
+#  - a misspelt option that only a solve would read (-heat_ksp_vieww): exit 2 before frame 0 is
+#    written (a scratch solve at set-up tells which report options a solve reads);
 #  - a solver that cannot work (preonly with Jacobi): exit 3; only frame 0 (the last good frame)
 #    is written and no .tmp is left.
 # usage: bash petsc_options.sh <caldera> <source-dir>
@@ -27,12 +31,15 @@ run() {  # $1 = ranks, $2 = expected exit code, $3 = text stderr must contain, r
   ! grep -qE 'PETSC ERROR|MPI_ABORT|Traceback' "$work/err" "$work/log" || fail "a PETSc traceback or MPI_ABORT was printed"
   if [ $want -eq 2 ]; then
     [ "$(grep -c '^caldera' "$work/err")" -eq 1 ] || fail "expected one line from caldera on stderr"
-    [ -n "${after_first_step:-}" ] || [ ! -e "$work/out" ] || fail "a refused run wrote $(ls "$work/out")"
+    [ ! -e "$work/out" ] || fail "a refused run wrote $(ls "$work/out")"
   fi
 }
 
 run 1 0 "" -heat_pc_type gamg -heat_mg_levels_ksp_type richardson -heat_ksp_converged_reason -heat_ksp_view_final_residual -log_view
 grep -q 'Linear heat_ solve converged' "$work/log" || fail "-heat_ksp_converged_reason printed nothing"
+# One report per real solve: the set-up's scratch solve prints nothing.
+solves=$(sed -n 's/^heat: \([0-9]*\) solves.*/\1/p' "$work/log")
+[ "$(grep -c 'Linear heat_ solve converged' "$work/log")" = "$solves" ] || fail "expected $solves solve reports"
 grep -q 'PETSc Performance Summary' "$work/log" || fail "-log_view printed nothing"
 run 1 2 "-heat_ksp_tpye" -heat_ksp_tpye gmres
 run 1 2 "-ksp_type" -ksp_type gmres
@@ -43,9 +50,21 @@ for n in 1 2; do
   run $n 2 "-options_file $work/missing.opts: cannot open it" -options_file "$work/missing.opts"
 done
 run 2 2 "-heat_pc_tpye" -heat_pc_tpye gamg
-# A report option PETSc reads inside the solve, misspelt: refused after the first step (frame 0
-# is written by then).
-after_first_step=1 run 1 2 "-heat_ksp_converged_reasn" -heat_ksp_converged_reasn
+# Report options PETSc reads inside the solve, misspelt: refused at set-up, nothing written.
+run 1 2 "-heat_ksp_converged_reasn" -heat_ksp_converged_reasn
+run 2 2 "-heat_ksp_vieww" -heat_ksp_vieww
+# A valid report option (read only inside a solve) beside a misspelt one: the scratch solve that
+# recognises it does not open the report's file.
+run 2 2 "-heat_ksp_view_solutio (" -heat_ksp_converged_reason ascii:"$work/reason.txt" -heat_ksp_view_solutio
+[ ! -e "$work/reason.txt" ] || fail "the set-up's scratch solve wrote the report's file"
+# Tolerances out of range: exit 2 naming the option and the range.
+for bad in -1 nan 2 1e300 0; do run 1 2 "-heat_ksp_rtol" -heat_ksp_rtol $bad; done
+grep -qF "must be in (0, 1)" "$work/err" || fail "no range for -heat_ksp_rtol"
+run 2 2 "-heat_ksp_atol -1: must be >= 0" -heat_ksp_atol -1
+run 1 2 "-heat_ksp_max_it -5: must be > 0" -heat_ksp_max_it -5
+run 1 2 "-heat_ksp_max_it 0: must be > 0" -heat_ksp_max_it 0
+run 1 2 "-heat_ksp_divtol" -heat_ksp_divtol 0.5
+run 1 0 "" -heat_ksp_rtol 1e-8 -heat_ksp_atol 0 -heat_ksp_max_it 500
 for n in 1 2; do
   run $n 3 "preonly" -heat_ksp_type preonly -heat_pc_type jacobi
   [ "$(cd "$work/out" && ls)" = "$(printf 'frame_00000.h5\nparticles.xdmf')" ] || fail "expected only frame 0 written, got: $(ls "$work/out")"
