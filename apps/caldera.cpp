@@ -3,18 +3,23 @@
 //   caldera restart scene.yaml [-checkpoint file] [PETSc options]
 //                                               continue from a checkpoint, on any number of ranks
 //   caldera check scene.yaml                    validate; print the resolved scene and a memory estimate
+//   --max-memory SIZE (check, run, restart)     refuse scenes estimated above SIZE (24G, 512M, bytes)
+//                                               instead of above the machine's memory
 //   caldera --help                              this text
 // SIGTERM or SIGINT: the step finishes, a checkpoint is written, exit code 4.
 // Exit codes: 0 ok, 1 failure, 2 bad input (nothing written), 3 numerical trouble, 4 stopped by a
 // signal with its checkpoint written.
 #include "core/error.hpp"
 #include "core/petsc_check.hpp"
+#include "core/stop_flag.hpp"
 #include "scene/scene.hpp"
+#include "sim/memory_estimate.hpp"
 #include "sim/simulation.hpp"
 #include "sim/stop_request.hpp"
 
 #include <petscsys.h>
 
+#include <csignal>
 #include <cstring>
 #include <fstream>
 #include <iomanip>
@@ -29,17 +34,20 @@ const char* kUsage =
     "usage: caldera run <scene.yaml> [PETSc options]\n"
     "       caldera restart <scene.yaml> [-checkpoint <file>] [PETSc options]\n"
     "       caldera check <scene.yaml>\n"
+    "       --max-memory <size> (any command): the memory limit for the scene's estimate (24G, 512M,\n"
+    "       bytes); default: the machine's memory\n"
     "PETSc options of the heat solver take the prefix -heat_ (e.g. -heat_ksp_type cg -heat_pc_type gamg).\n"
     "Exit codes: 0 ok, 1 failure, 2 bad input, 3 numerical trouble, 4 stopped by SIGTERM/SIGINT\n"
     "(checkpoint written; continue with caldera restart).\n";
 
 // Particle count and memory from the fields the Simulation registers (no seeding, no allocation).
-void printEstimate(const Scene& s) {
+void printEstimate(const Scene& s, const MemoryEstimate& e) {
   const ParticleBudget b = particleBudget(s);
   const double bytes = 8.0 * b.doubles_per_particle;
   std::cout << "particles: " << b.particles << "\n"
             << "memory (estimate): " << bytes << " bytes per particle, " << std::setprecision(3)
-            << b.particles * bytes / 1048576.0 << " MiB of particle state\n";
+            << b.particles * bytes / 1048576.0 << " MiB of particle state; the whole run about " << e.describe()
+            << "\n";
 }
 
 template <int D>
@@ -59,6 +67,10 @@ int runScene(const Scene& scene, bool restart) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // Before MPI_Init: Open MPI's shared-memory transport sizes a file of its own, and past the
+  // file-size limit (ulimit -f) SIGXFSZ would kill the rank; ignored, every write that passes the
+  // limit fails with EFBIG and is reported (exit 1).
+  std::signal(SIGXFSZ, SIG_IGN);
   const std::string command = argc > 1 ? argv[1] : "";
   if (command == "--help" || command == "-h" || command == "help") {
     std::cout << kUsage;
@@ -74,6 +86,19 @@ int main(int argc, char** argv) {
     return kExitBadInput;
   }
   const std::string path = argv[2];
+  // --max-memory is Caldera's own: taken out before PETSc sees the options.
+  std::string maxMemory;
+  for (int k = 3; k < argc; ++k)
+    if (!std::strcmp(argv[k], "--max-memory")) {
+      if (k + 1 >= argc) {
+        std::cerr << "caldera: error: --max-memory needs a size (such as 24G)\n";
+        return kExitBadInput;
+      }
+      maxMemory = argv[k + 1];
+      for (int j = k; j + 2 <= argc; ++j) argv[j] = argv[j + 2];
+      argc -= 2;
+      --k;
+    }
   // PETSc sees the arguments after the scene file (its options), plus PETSC_OPTIONS. Its errors
   // (a missing -options_file, a bad -heat_ value) reach the user as one line, not a traceback.
   argv[2] = argv[0];
@@ -95,6 +120,10 @@ int main(int argc, char** argv) {
     return kExitBadInput;
   }
   PetscPushErrorHandler(quietPetscErrors, nullptr);
+  // PETSc's signal handler would turn SIGTERM into MPI_Abort, and PetscFinalize resets SIGTERM to
+  // its default: a second stop signal while rank 0 renames the stop checkpoint would then kill a
+  // rank (exit 143, no checkpoint). Caldera handles SIGTERM and SIGINT itself (sim/stop_request).
+  PetscOptionsSetValue(nullptr, "-no_signal_handler", nullptr);
   if (PetscInitialize(&petscArgc, &petscArgv, nullptr, nullptr)) {
     if (rank == 0) std::cerr << "caldera: error: PETSc options: " << lastPetscError() << "\n";
     MPI_Finalize();
@@ -102,20 +131,26 @@ int main(int argc, char** argv) {
   }
   int code = kExitOk;
   try {
+    if (command != "check") installStopHandlers();  // also honoured while seeding (exit 4, nothing written)
     const Scene scene = loadScene(path);  // every rank validates; nothing is written on error
+    // Before anything is seeded or allocated (a scene of 1e11 particles would hang the set-up).
+    const MemoryEstimate estimate = estimateMemory(scene);
+    refuseIfTooLarge(PETSC_COMM_WORLD, scene, estimate, maxMemory.empty() ? 0 : parseMemorySize("--max-memory", maxMemory));
     if (command == "check") {
       if (rank == 0) {
         std::cout << describe(scene);
-        printEstimate(scene);
+        printEstimate(scene, estimate);
       }
     } else {
-      installStopHandlers();
       const bool restart = command == "restart";
       code = scene.dimension == 2 ? runScene<2>(scene, restart) : runScene<3>(scene, restart);
     }
   } catch (const InputError& e) {
     if (rank == 0) std::cerr << "caldera: error: " << e.what() << "\n";
     code = kExitBadInput;
+  } catch (const StoppedDuringSetup& e) {
+    if (rank == 0) std::cout << "caldera: " << e.what() << "\n";
+    code = kExitStopped;
   } catch (const NumericalError& e) {
     if (rank == 0) std::cerr << "caldera: numerical failure: " << e.what() << "\n";
     code = kExitNumerical;

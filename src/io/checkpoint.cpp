@@ -79,6 +79,15 @@ void writeCheckpoint(MPI_Comm comm, const std::string& path, const Particles<D>&
   const Index total = globalCount(comm, particles);
   const IdOrder<D> order(comm, particles, total);
   const std::string tmp = path + ".tmp";
+  // A scene that writes checkpoints but no frames (write: false) has nothing else to create its
+  // folder.
+  h5::agree(comm, [&] {
+    const fs::path dir = fs::path(path).parent_path();
+    std::error_code ec;
+    if (rank != 0 || dir.empty() || fs::is_directory(dir, ec)) return;
+    fs::create_directories(dir, ec);
+    if (ec) throw std::runtime_error("cannot create the checkpoint folder " + dir.string() + ": " + ec.message());
+  });
 
   writeFileCollectively(comm, tmp, particleFileBytes(particles.fields(), total), [&](hid_t file) {
     h5::agree(comm, [&] {

@@ -1,6 +1,7 @@
 #include "parallel/metis_partition.hpp"
 
 #include "core/petsc_check.hpp"
+#include "core/signal_guard.hpp"
 
 #include <metis.h>
 
@@ -75,6 +76,7 @@ std::unordered_map<BlockKey, int> metisOwners(MPI_Comm comm, const std::vector<s
     METIS_SetDefaultOptions(options);
     options[METIS_OPTION_SEED] = 1;
     options[METIS_OPTION_UFACTOR] = 10;  // allow 1% imbalance
+    const StopSignalGuard keep;  // METIS replaces the SIGTERM handler (core/signal_guard.hpp)
     const int status = METIS_PartGraphKway(&n, &ncon, xadj.data(), adjncy.data(), vwgt.data(), nullptr,
                                            adjwgt.data(), &nparts, nullptr, nullptr, options, &objval,
                                            result.data());

@@ -2,8 +2,10 @@
 
 #include "core/error.hpp"
 #include "core/petsc_check.hpp"
+#include "core/stop_flag.hpp"
 #include "scene/particle_file.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace caldera {
@@ -75,6 +77,7 @@ void visitBody(const Scene& scene, const BodySpec& body, Emit&& emit) {
   pt.volume = volume;
   pt.mass = mat.density * volume;
   for (std::uint64_t k = 0; k < total; ++k) {
+    if ((k & 0xffff) == 0 && stopFlag()) return;  // SIGTERM/SIGINT during set-up (seedBodies agrees)
     std::uint64_t r = k;
     for (int a = 0; a < D; ++a) {
       const double jitter = body.jitter ? uniform01(k * D + a, scene.seed + body.line) - 0.5 : 0.0;
@@ -100,7 +103,7 @@ std::vector<std::uint64_t> countBodies(const Scene& scene) {
                          " has a non-finite position, velocity or temperature, or a mass or volume that is not > 0");
       ++n;
     });
-    if (n == 0)
+    if (n == 0 && !stopFlag())
       throw InputError(scene.file + ":" + std::to_string(body.line) + ": bodies[" + std::to_string(i) +
                        "]: holds no particles (the body is smaller than the particle spacing dx / n = " +
                        std::to_string(scene.dx / std::lround(std::pow(body.particles_per_cell, 1.0 / D))) +
@@ -111,6 +114,29 @@ std::vector<std::uint64_t> countBodies(const Scene& scene) {
 }
 
 }  // namespace
+
+double estimateParticles(const Scene& scene) {
+  const int D = scene.dimension;
+  double total = 0;
+  for (const BodySpec& body : scene.bodies) {
+    if (body.shape == Shape::File) {
+      total += static_cast<double>(readParticleFile(body.path, D, scene.lower, scene.upper).rows.size());
+      continue;
+    }
+    // The seeding lattice's points in the body's bounding box (visitBody), times the share of the
+    // box a sphere fills.
+    const double perAxis = std::max(1.0, std::round(std::pow(body.particles_per_cell, 1.0 / D)));
+    const double h = scene.dx / perAxis;
+    double n = 1;
+    for (int a = 0; a < D; ++a) {
+      const double extent = body.shape == Shape::Sphere ? 2 * body.radius : body.upper[a] - body.lower[a];
+      n *= std::max(1.0, std::round(extent / h));
+    }
+    if (body.shape == Shape::Sphere) n *= D == 2 ? M_PI / 4 : M_PI / 6;
+    total += n;
+  }
+  return total;
+}
 
 std::vector<std::uint64_t> countParticles(const Scene& scene) {
   return scene.dimension == 2 ? countBodies<2>(scene) : countBodies<3>(scene);
@@ -138,6 +164,10 @@ void seedBodies(MPI_Comm comm, const Scene& scene, Particles<D>& P, FieldId temp
       }
       ++index;
     });
+  // A stop signal cut the loops short on some rank: every rank stops here, nothing was written.
+  int stop = stopFlag() ? 1 : 0, anyStop = 0;
+  CALDERA_MPI(MPI_Allreduce(&stop, &anyStop, 1, MPI_INT, MPI_MAX, comm));
+  if (anyStop) throw StoppedDuringSetup("stopped by a signal while seeding the particles; nothing was written");
   const std::size_t old = P.size();
   P.resize(old + kept.size());
   for (std::size_t q = 0; q < kept.size(); ++q) {

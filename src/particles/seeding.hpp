@@ -17,9 +17,13 @@ namespace caldera {
 // Throws InputError naming the body for a body that holds no particles or a particle whose state
 // is not finite (mass and volume > 0).
 std::vector<std::uint64_t> countParticles(const Scene& scene);
+// The particle count from the bodies' sizes alone, in constant time per box or sphere (files: their
+// rows): what the memory estimate needs before a loop over 1e11 points would hang.
+double estimateParticles(const Scene& scene);
 
 // Adds this rank's share of every body's particles: id, material, mass, volume0, position,
-// velocity, and the initial temperature when `temperature` is a valid field id.
+// velocity, and the initial temperature when `temperature` is a valid field id. A stop signal
+// (core/stop_flag.hpp) during the loops throws StoppedDuringSetup on every rank. Collective.
 template <int D>
 void seedBodies(MPI_Comm comm, const Scene& scene, Particles<D>& particles, FieldId temperature);
 

@@ -6,6 +6,7 @@
 #include "io/checkpoint.hpp"
 #include "io/checkpoint_state_checks.hpp"
 #include "io/output.hpp"
+#include "io/output_lock.hpp"
 #include "parallel/metis_partition.hpp"
 #include "parallel/migration.hpp"
 #include "particles/seeding.hpp"
@@ -17,6 +18,7 @@
 #include <algorithm>
 #include <cmath>
 #include <iomanip>
+#include <iostream>
 #include <numeric>
 #include <ostream>
 #include <sstream>
@@ -71,19 +73,22 @@ SceneFields<D> addSceneFields(const Scene& scene, const std::vector<Material>& m
   return f;
 }
 
-ParticleBudget particleBudget(const Scene& scene) {
-  ParticleBudget b;
-  for (std::uint64_t n : countParticles(scene)) b.particles += n;
+int particleDoubles(const Scene& scene) {
   const std::vector<Material> materials = resolveMaterials(scene);
   if (scene.dimension == 2) {
     Particles<2> P;
     addSceneFields<2>(scene, materials, P);
-    b.doubles_per_particle = P.doublesPerParticle();
-  } else {
-    Particles<3> P;
-    addSceneFields<3>(scene, materials, P);
-    b.doubles_per_particle = P.doublesPerParticle();
+    return P.doublesPerParticle();
   }
+  Particles<3> P;
+  addSceneFields<3>(scene, materials, P);
+  return P.doublesPerParticle();
+}
+
+ParticleBudget particleBudget(const Scene& scene) {
+  ParticleBudget b;
+  for (std::uint64_t n : countParticles(scene)) b.particles += n;
+  b.doubles_per_particle = particleDoubles(scene);
   return b;
 }
 
@@ -632,6 +637,8 @@ bool Simulation<D>::run(std::ostream& out) {
   if (heat_ && heat_->operatorMatrix(grid_, 1, 1, scene_.dt_max))
     CALDERA_PETSC_AS(NumericalError, KSPSetUp(heat_->solver()));
   refuseUnusedOptions(false, heat_ ? heat_->solver() : nullptr);
+  if (scene_.write_output || scene_.checkpoint_every_frames > 0)
+    lock_ = std::make_unique<OutputLock>(comm_, scene_.output_directory, rank_ == 0 ? out : std::cerr);
   if (scene_.write_output) writer_ = std::make_unique<FrameWriter<D>>(comm_, scene_.output_directory);
   if (step_ == 0) writeFrame(0);
   const int firstFrame = frame_ + 1;

@@ -19,6 +19,7 @@
 namespace caldera {
 
 template <int D> class FrameWriter;
+class OutputLock;
 
 // Global sums over all ranks (collective to compute).
 struct Totals {
@@ -49,6 +50,8 @@ struct ParticleBudget {
   int doubles_per_particle = 0;
 };
 ParticleBudget particleBudget(const Scene& scene);
+// The doubles each particle carries for the scene's effects (particleBudget's, without the count).
+int particleDoubles(const Scene& scene);
 
 // Where a run of the scene writes its checkpoint (and a restart looks for it by default).
 inline std::string checkpointPath(const Scene& scene) { return scene.output_directory + "/checkpoint.h5"; }
@@ -186,6 +189,7 @@ class Simulation {
   double heatLag_ = 0;      // time since the last heat solve (its next dt)
   long heatLagSteps_ = 0;   // mechanics steps since the last heat solve
 
+  std::unique_ptr<OutputLock> lock_;  // the output folder's, while frames or checkpoints are written
   std::unique_ptr<FrameWriter<D>> writer_;
   double time_ = 0;
   long step_ = 0;

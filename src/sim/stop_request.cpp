@@ -1,21 +1,30 @@
 #include "sim/stop_request.hpp"
 
+#include "core/stop_flag.hpp"
+
 #include <csignal>
 
 namespace caldera {
 namespace {
-volatile std::sig_atomic_t requested = 0;
-extern "C" void onStopSignal(int) { requested = 1; }
+extern "C" void onStopSignal(int) { stopFlag() = 1; }
+
+void handle(int sig, void (*handler)(int)) {
+  struct sigaction sa {};
+  sa.sa_handler = handler;
+  sigemptyset(&sa.sa_mask);
+  sa.sa_flags = SA_RESTART;  // no SA_RESETHAND: a second signal only sets the flag again
+  sigaction(sig, &sa, nullptr);
+}
 }  // namespace
 
 void installStopHandlers() {
-  std::signal(SIGTERM, onStopSignal);
-  std::signal(SIGINT, onStopSignal);
+  handle(SIGTERM, onStopSignal);
+  handle(SIGINT, onStopSignal);
   // Past the file-size limit (ulimit -f) a write then fails with EFBIG, which the writers report
   // like a full disk, instead of SIGXFSZ killing the rank.
-  std::signal(SIGXFSZ, SIG_IGN);
+  handle(SIGXFSZ, SIG_IGN);
 }
 
-bool stopRequested() { return requested != 0; }
+bool stopRequested() { return stopFlag() != 0; }
 
 }  // namespace caldera

@@ -9,6 +9,8 @@
 #     mpirun's exit code is printed, not checked.
 #  2. SIGTERM to the rank processes (what a batch system does at the time limit): the same, and
 #     mpirun's exit code, which is then caldera's, must be 4 (stopped, checkpoint written).
+#  2b. SIGTERM twice to the ranks, the second while the stop checkpoint is written or the ranks
+#     finalise: still exit 4 and a complete checkpoint (a second signal is only a second request).
 #  3. SIGINT to a 1-rank run without mpirun: exit 4 as well.
 # usage: bash sigterm.sh <caldera> <source-dir>
 source "$(dirname "$0")/../support/scripted.bash"
@@ -71,6 +73,24 @@ cat "$c/log"
 echo "mpirun exit $mrc"
 [ $mrc -eq 4 ] || fail "exit code $mrc, expected 4"
 check_stopped "$c"
+
+echo "=== 2b. SIGTERM twice to the ranks (the second one during the stop checkpoint)"
+for delay in 0.05 0.3; do
+  c=$work/twice$delay; mkdir -p "$c"; scene "$c"
+  "$mpirun" -n 2 "$caldera" run "$c/scene.yaml" > "$c/log" 2>&1 &
+  mpid=$!
+  wait_for_frame "$c" $mpid
+  ranks=$(pgrep -P $mpid)
+  kill -TERM $ranks
+  sleep $delay
+  kill -TERM $ranks 2>/dev/null
+  wait $mpid
+  mrc=$?
+  echo "second SIGTERM after $delay s: mpirun exit $mrc"
+  [ $mrc -eq 4 ] || { cat "$c/log"; fail "exit code $mrc, expected 4"; }
+  grep -q 'stopped by a signal at t = .*checkpoint written to '"$c/out/checkpoint.h5" "$c/log" || fail "no stop message"
+  [ -s "$c/out/checkpoint.h5" ] && [ ! -e "$c/out/checkpoint.h5.tmp" ] || fail "no complete checkpoint"
+done
 
 echo "=== 3. SIGINT to caldera run directly (no mpirun)"
 c=$work/direct; mkdir -p "$c"; scene "$c"

@@ -84,5 +84,12 @@ for n in 1 2; do
   # TCP between the ranks: Open MPI's shared-memory transport sizes a file of its own past the limit.
   OMPI_MCA_btl=self,tcp limit=256 expect_write_failure $n "$c" "$c/out"
   [ "$(ls "$c/out")" = "" ] || fail "files left after a failed first frame: $(ls "$c/out")"
+  echo "=== file size limit, $n rank(s), Open MPI's default transports"
+  # The shared-memory transport sizes its own file in MPI_Init: caldera ignores SIGXFSZ before it,
+  # so that no rank is killed by the signal; the frame write then fails as above.
+  c=$work/limitshm$n; mkdir -p "$c/out"
+  scene "$c/out" > "$c/scene.yaml"
+  limit=256 expect_write_failure $n "$c" "$c/out"
+  ! grep -q "signal 25\|File size limit" "$c/err" "$c/log" || fail "a rank was killed by SIGXFSZ"
 done
 echo PASS
