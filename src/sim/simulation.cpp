@@ -18,7 +18,6 @@
 #include <algorithm>
 #include <cmath>
 #include <iomanip>
-#include <iostream>
 #include <numeric>
 #include <ostream>
 #include <sstream>
@@ -637,8 +636,8 @@ bool Simulation<D>::run(std::ostream& out) {
   if (heat_ && heat_->operatorMatrix(grid_, 1, 1, scene_.dt_max))
     CALDERA_PETSC_AS(NumericalError, KSPSetUp(heat_->solver()));
   refuseUnusedOptions(false, heat_ ? heat_->solver() : nullptr);
-  if (scene_.write_output || scene_.checkpoint_every_frames > 0)
-    lock_ = std::make_unique<OutputLock>(comm_, scene_.output_directory, rank_ == 0 ? out : std::cerr);
+  if (!lock_ && (scene_.write_output || scene_.checkpoint_every_frames > 0))
+    lock_ = std::make_unique<OutputLock>(comm_, scene_.output_directory, out);
   if (scene_.write_output) writer_ = std::make_unique<FrameWriter<D>>(comm_, scene_.output_directory);
   if (step_ == 0) writeFrame(0);
   const int firstFrame = frame_ + 1;

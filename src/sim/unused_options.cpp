@@ -4,6 +4,7 @@
 #include "core/petsc_check.hpp"
 
 #include <set>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -91,7 +92,15 @@ void refuseUnusedOptions(bool solved, KSP solver) {
   // Before the first solve, the report options a solve would read are found by a scratch solve; a
   // run without a solver reads none of them.
   std::set<std::string> laterRead;
-  if (!solveTime.empty() && solver) laterRead = readByScratchSolve(solver, solveTime);
+  if (!solveTime.empty() && solver) {
+    try {
+      laterRead = readByScratchSolve(solver, solveTime);
+    } catch (const std::runtime_error&) {
+      // A scratch value PETSc cannot take for one of them (a flag, not a viewer): they are left to
+      // the check after the first solve, as before. (Every rank sees the same options and fails alike.)
+      laterRead.insert(solveTime.begin(), solveTime.end());
+    }
+  }
   std::string unused;
   for (const std::string& name : ours)
     if (!laterRead.count(name)) unused += (unused.empty() ? "-" : ", -") + name;
