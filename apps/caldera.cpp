@@ -6,6 +6,8 @@
 //   caldera restart scene.yaml [-checkpoint file] [PETSc options]
 //                                               continue from a checkpoint, on any number of ranks
 //   caldera check scene.yaml                    validate; print the resolved scene and a memory estimate
+//   --max-memory SIZE (check, run, restart)     refuse scenes estimated above SIZE (24G, 512M, bytes)
+//                                               instead of above the machine's memory
 //   caldera --help                              this text
 //   caldera --version                           the version and the git commit of the build
 // SIGTERM or SIGINT: the step finishes, a checkpoint is written, exit code 4.
@@ -15,7 +17,9 @@
 #include "core/petsc_check.hpp"
 #include "io/earlier_frames.hpp"
 #include "particles/start_warnings.hpp"
+#include "core/stop_flag.hpp"
 #include "scene/scene.hpp"
+#include "sim/memory_estimate.hpp"
 #include "sim/simulation.hpp"
 #include "sim/stop_request.hpp"
 #include "version.hpp"
@@ -23,6 +27,7 @@
 #include <petscsys.h>
 
 #include <algorithm>
+#include <csignal>
 #include <cstring>
 #include <fstream>
 #include <iomanip>
@@ -38,6 +43,8 @@ const char* kUsage =
     "       caldera restart <scene.yaml> [-checkpoint <file>] [PETSc options]\n"
     "       caldera check <scene.yaml> [--overwrite]\n"
     "       caldera --version\n"
+    "       --max-memory <size> (check, run, restart): the memory limit for the scene's estimate (24G,\n"
+    "       512M, bytes); default: the machine's memory\n"
     "PETSc options of the heat solver take the prefix -heat_ (e.g. -heat_ksp_type cg -heat_pc_type gamg).\n"
     "A run into an output folder holding an earlier run's frames is refused; --overwrite removes\n"
     "that run's frames, particles.xdmf and checkpoint.h5 first.\n"
@@ -45,12 +52,13 @@ const char* kUsage =
     "(checkpoint written; continue with caldera restart).\n";
 
 // Particle count and memory from the fields the Simulation registers (no seeding, no allocation).
-void printEstimate(const Scene& s) {
+void printEstimate(const Scene& s, const MemoryEstimate& e) {
   const ParticleBudget b = particleBudget(s);
   const double bytes = 8.0 * b.doubles_per_particle;
   std::cout << "particles: " << b.particles << "\n"
             << "memory (estimate): " << bytes << " bytes per particle, " << std::setprecision(3)
-            << b.particles * bytes / 1048576.0 << " MiB of particle state\n";
+            << b.particles * bytes / 1048576.0 << " MiB of particle state; the whole run about " << e.describe()
+            << "\n";
 }
 
 template <int D>
@@ -71,6 +79,10 @@ int runScene(const Scene& scene, bool restart, bool overwrite) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // Before MPI_Init: Open MPI's shared-memory transport sizes a file of its own, and past the
+  // file-size limit (ulimit -f) SIGXFSZ would kill the rank; ignored, every write that passes the
+  // limit fails with EFBIG and is reported (exit 1).
+  std::signal(SIGXFSZ, SIG_IGN);
   const std::string command = argc > 1 ? argv[1] : "";
   if (command == "--help" || command == "-h" || command == "help") {
     std::cout << kUsage;
@@ -103,6 +115,19 @@ int main(int argc, char** argv) {
     return kExitBadInput;
   }
   const std::string path = argv[2];
+  // --max-memory is Caldera's own: taken out before PETSc sees the options.
+  std::string maxMemory;
+  for (int k = 3; k < argc; ++k)
+    if (!std::strcmp(argv[k], "--max-memory")) {
+      if (k + 1 >= argc) {
+        std::cerr << "caldera: error: --max-memory needs a size (such as 24G)\n";
+        return kExitBadInput;
+      }
+      maxMemory = argv[k + 1];
+      for (int j = k; j + 2 <= argc; ++j) argv[j] = argv[j + 2];
+      argc -= 2;
+      --k;
+    }
   // PETSc sees the arguments after the scene file (its options), plus PETSC_OPTIONS. Its errors
   // (a missing -options_file, a bad -heat_ value) reach the user as one line, not a traceback.
   argv[2] = argv[0];
@@ -124,6 +149,10 @@ int main(int argc, char** argv) {
     return kExitBadInput;
   }
   PetscPushErrorHandler(quietPetscErrors, nullptr);
+  // PETSc's signal handler would turn SIGTERM into MPI_Abort, and PetscFinalize resets SIGTERM to
+  // its default: a second stop signal while rank 0 renames the stop checkpoint would then kill a
+  // rank (exit 143, no checkpoint). Caldera handles SIGTERM and SIGINT itself (sim/stop_request).
+  PetscOptionsSetValue(nullptr, "-no_signal_handler", nullptr);
   if (PetscInitialize(&petscArgc, &petscArgv, nullptr, nullptr)) {
     if (rank == 0) std::cerr << "caldera: error: PETSc options: " << lastPetscError() << "\n";
     MPI_Finalize();
@@ -131,7 +160,11 @@ int main(int argc, char** argv) {
   }
   int code = kExitOk;
   try {
+    if (command != "check") installStopHandlers();  // also honoured while seeding (exit 4, nothing written)
     const Scene scene = loadScene(path);  // every rank validates; nothing is written on error
+    // Before anything is seeded or allocated (a scene of 1e11 particles would hang the set-up).
+    const MemoryEstimate estimate = estimateMemory(scene);
+    refuseIfTooLarge(PETSC_COMM_WORLD, scene, estimate, maxMemory.empty() ? 0 : parseMemorySize("--max-memory", maxMemory));
     // Pitfalls of the initial state that are not errors. Every rank looks (as every rank seeds), so
     // that a file that fails to read fails everywhere; rank 0 prints.
     if (command != "restart")
@@ -143,19 +176,21 @@ int main(int argc, char** argv) {
           scene.write_output ? clearEarlierRun(PETSC_COMM_WORLD, scene.output_directory, scene.file, overwrite, false) : 0;
       if (rank == 0) {
         std::cout << describe(scene);
-        printEstimate(scene);
+        printEstimate(scene, estimate);
         if (earlier > 0)
           std::cout << "output: run --overwrite will first remove " << earlier << " file(s) of an earlier run in "
                     << scene.output_directory << "\n";
       }
     } else {
-      installStopHandlers();
       const bool restart = command == "restart";
       code = scene.dimension == 2 ? runScene<2>(scene, restart, overwrite) : runScene<3>(scene, restart, overwrite);
     }
   } catch (const InputError& e) {
     if (rank == 0) std::cerr << "caldera: error: " << e.what() << "\n";
     code = kExitBadInput;
+  } catch (const StoppedDuringSetup& e) {
+    if (rank == 0) std::cout << "caldera: " << e.what() << "\n";
+    code = kExitStopped;
   } catch (const NumericalError& e) {
     if (rank == 0) std::cerr << "caldera: numerical failure: " << e.what() << "\n";
     code = kExitNumerical;

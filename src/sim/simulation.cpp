@@ -5,7 +5,9 @@
 #include "core/petsc_check.hpp"
 #include "grid/particle_order.hpp"
 #include "io/checkpoint.hpp"
+#include "io/checkpoint_state_checks.hpp"
 #include "io/output.hpp"
+#include "io/output_lock.hpp"
 #include "parallel/metis_partition.hpp"
 #include "parallel/migration.hpp"
 #include "particles/seeding.hpp"
@@ -71,19 +73,22 @@ SceneFields<D> addSceneFields(const Scene& scene, const std::vector<Material>& m
   return f;
 }
 
-ParticleBudget particleBudget(const Scene& scene) {
-  ParticleBudget b;
-  for (std::uint64_t n : countParticles(scene)) b.particles += n;
+int particleDoubles(const Scene& scene) {
   const std::vector<Material> materials = resolveMaterials(scene);
   if (scene.dimension == 2) {
     Particles<2> P;
     addSceneFields<2>(scene, materials, P);
-    b.doubles_per_particle = P.doublesPerParticle();
-  } else {
-    Particles<3> P;
-    addSceneFields<3>(scene, materials, P);
-    b.doubles_per_particle = P.doublesPerParticle();
+    return P.doublesPerParticle();
   }
+  Particles<3> P;
+  addSceneFields<3>(scene, materials, P);
+  return P.doublesPerParticle();
+}
+
+ParticleBudget particleBudget(const Scene& scene) {
+  ParticleBudget b;
+  for (std::uint64_t n : countParticles(scene)) b.particles += n;
+  b.doubles_per_particle = particleDoubles(scene);
   return b;
 }
 
@@ -479,6 +484,7 @@ void Simulation<D>::restore(const std::string& path) {
   checkRestoredState<D>(comm_, path, c.particles, lattice_.lower, toVec<D>(scene_.upper),
                         static_cast<int>(materials_.size()));
   if (temperature_ >= 0 && !c.state.heat) throw InputError(path + ": the checkpoint holds no heat state (group /heat)");
+  checkCheckpointState(path, c.state, scene_);
   P_ = std::move(c.particles);
   time_ = c.state.time;
   step_ = c.state.step;
@@ -515,7 +521,9 @@ bool Simulation<D>::run(std::ostream& out) {
   // missing checkpoint) leaves nothing behind.
   if (heat_ && heat_->operatorMatrix(grid_, 1, 1, scene_.dt_max))
     CALDERA_PETSC_AS(NumericalError, KSPSetUp(heat_->solver()));
-  refuseUnusedOptions(false);
+  refuseUnusedOptions(false, heat_ ? heat_->solver() : nullptr);
+  if (!lock_ && (scene_.write_output || scene_.checkpoint_every_frames > 0))
+    lock_ = std::make_unique<OutputLock>(comm_, scene_.output_directory, out);
   if (scene_.write_output) writer_ = std::make_unique<FrameWriter<D>>(comm_, scene_.output_directory);
   if (step_ == 0) writeFrame(0);
   const int firstFrame = frame_ + 1;
