@@ -45,6 +45,8 @@ struct SolverData {
   std::vector<double> velocity, force;  // per local node, D components
   double atol = 0;
   bool patterned = false;  // the assembled Hessian's nonzero pattern is this step's
+  double forceScale = 0;    // |elastic impulses| at the solve's first gradient (round-off scale)
+  bool forceScaled = false;
   bool project = true;     // PSD-project the per-particle blocks (off only to test the exact Hessian)
 
   Mat<D> deformation(std::size_t p, const std::vector<double>& v) const {
@@ -88,6 +90,7 @@ class BackwardEulerSolver {
  private:
   using Impl = SolverData<D>;
   static PetscErrorCode objectiveCallback(SNES, ::Vec, PetscReal*, void*);
+  static PetscErrorCode convergedCallback(SNES, PetscInt, PetscReal, PetscReal, PetscReal, SNESConvergedReason*, void*);
   static PetscErrorCode gradientCallback(SNES, ::Vec, ::Vec, void*);
   static PetscErrorCode hessianCallback(SNES, ::Vec, ::Mat, ::Mat, void*);
   static PetscErrorCode shellMult(::Mat, ::Vec, ::Vec);
@@ -161,6 +164,7 @@ BackwardEulerSolver<D>::BackwardEulerSolver(MPI_Comm comm, const Scene& scene, c
   CALDERA_PETSC(PCSetType(pc, PCPBJACOBI));
   CALDERA_PETSC(SNESSetObjective(snes_, objectiveCallback, this));
   CALDERA_PETSC(SNESSetFunction(snes_, nullptr, gradientCallback, this));
+  CALDERA_PETSC(SNESSetConvergenceTest(snes_, convergedCallback, this, nullptr));
   CALDERA_PETSC_AS(InputError, SNESSetFromOptions(snes_));
   PetscBool given = PETSC_FALSE;
   CALDERA_PETSC(PetscOptionsHasName(nullptr, "momentum_", "-snes_atol", &given));
@@ -290,6 +294,8 @@ void BackwardEulerSolver<D>::prepare(const Particles<D>& P, double dt, const Vec
   constrain(nodes);
   gatherParticles(P);
   m.patterned = false;
+  m.forceScale = 0;
+  m.forceScaled = false;
   resizeObjects();
   PetscScalar* a;
   CALDERA_PETSC(VecGetArray(x_, &a));
@@ -373,8 +379,15 @@ void BackwardEulerSolver<D>::gradient(::Vec x, ::Vec out) {
     const double w = m.dt * m.V0[p];
     for (int s = 0; s < m.S; ++s) {
       const std::size_t k = p * m.S + s;
-      Eigen::Map<Vec<D>>(&m.force[static_cast<std::size_t>(m.node[k]) * D]) += w * (P * m.g[k]);
+      const Vec<D> f = w * (P * m.g[k]);
+      Eigen::Map<Vec<D>>(&m.force[static_cast<std::size_t>(m.node[k]) * D]) += f;
+      if (!m.forceScaled) m.forceScale += f.squaredNorm();
     }
+  }
+  if (!m.forceScaled) {  // the first evaluation of a solve: the size of the elastic impulses
+    CALDERA_MPI(MPI_Allreduce(MPI_IN_PLACE, &m.forceScale, 1, MPI_DOUBLE, MPI_SUM, comm_));
+    m.forceScale = std::sqrt(m.forceScale);
+    m.forceScaled = true;
   }
   grid_.sumGhostsToOwners(m.force.data(), D);
   PetscScalar* a;
@@ -399,12 +412,10 @@ void BackwardEulerSolver<D>::hessianAt(::Vec x) {
     const double w = m.dt * m.dt * m.V0[p];
     for (int s = 0; s < m.S; ++s) {
       const std::size_t k = p * m.S + s;
-      Mat<D> Kss;
-      for (int b = 0; b < D; ++b) {
-        Mat<D> dF = Mat<D>::Zero();
-        dF.row(b) = m.g[k].transpose();
-        Kss.col(b) = caldera::hessianProduct<D>(m.H[p], dF) * m.g[k];
-      }
+      const Mat<D> gg = m.g[k] * m.g[k].transpose();
+      Mat<D> Kss = Mat<D>::Zero();
+      for (int c = 0; c < D; ++c)
+        for (int e = 0; e < D; ++e) Kss += gg(c, e) * m.H[p].template block<D, D>(D * c, D * e);
       Eigen::Map<Mat<D>>(&blocks[static_cast<std::size_t>(m.node[k]) * D * D]) += w * Kss;
     }
   }
@@ -537,6 +548,17 @@ void BackwardEulerSolver<D>::assemble() {
     for (int c = 0; c < D; ++c)
       if (m.fixed[k * D + c]) rows.push_back((m.first + k) * D + c);
   CALDERA_PETSC(MatZeroRowsColumns(H_, static_cast<PetscInt>(rows.size()), rows.data(), 1.0, nullptr, nullptr));
+}
+
+template <int D>
+PetscErrorCode BackwardEulerSolver<D>::convergedCallback(SNES snes, PetscInt it, PetscReal xnorm, PetscReal snorm,
+                                                         PetscReal fnorm, SNESConvergedReason* reason, void* ctx) {
+  PetscCall(SNESConvergedDefault(snes, it, xnorm, snorm, fnorm, reason, nullptr));
+  // A gradient at the round-off of the elastic impulses (a body at rest, or one that needs no
+  // stress at all: then both are 0) is converged; the line search could not improve on it.
+  const Impl& m = *static_cast<BackwardEulerSolver*>(ctx)->impl_;
+  if (*reason == SNES_CONVERGED_ITERATING && fnorm <= 1e-12 * m.forceScale) *reason = SNES_CONVERGED_FNORM_ABS;
+  return 0;
 }
 
 template <int D>

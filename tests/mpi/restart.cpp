@@ -362,6 +362,40 @@ TEST(Restart, VolumeCorrectionIsBitwise) {
   }
 }
 
+// The implicit integrator (sand thrown onto a sticky floor, 20 steps at dt_max 2e-3, 10x the
+// explicit scene's): its solve keeps no state beyond the particles, so a restart on the same rank
+// count is bitwise; 1 and 2 ranks agree to the Newton tolerance (their sums differ in order).
+TEST(Restart, ImplicitIsBitwiseAndRanksAgree) {
+  ASSERT_EQ(sizeOf(PETSC_COMM_WORLD), 2) << "run on 2 ranks";
+  TempDir dir;
+  ASSERT_FALSE(dir.path.empty());
+  std::string text = sandText("sfc", 1);
+  const std::string time = "time: {end: 1.0, frames: 10, cfl: 0.5, dt_max: 2.0e-4}";
+  text.replace(text.find(time), time.size(), "time: {end: 1.0, frames: 10, cfl: 0.5, dt_max: 2.0e-3, integrator: implicit}");
+  const Scene scene = parseScene(text, "restart-sand-implicit");
+  MPI_Comm comm = PETSC_COMM_WORLD;
+  const Result plain = straight(comm, scene, false);
+  firstHalf(comm, scene, dir.path + "/implicit.h5");
+  const Result restarted = secondHalf(comm, scene, dir.path + "/implicit.h5");
+  const int rank = rankOf(comm);
+  MPI_Comm self;
+  MPI_Comm_split(comm, rank, 0, &self);
+  Result one;
+  if (rank == 0) one = straight(self, scene, false);
+  MPI_Barrier(comm);
+  MPI_Comm_free(&self);
+  if (rank == 0) {
+    const Difference d = compare(plain, restarted, plain.dts);
+    report("2 ranks, implicit: straight vs restarted", d);
+    EXPECT_TRUE(d.bitwise) << d.firstMismatch;
+    EXPECT_GT(plain.maxPlasticStrain, 0) << "no plastic flow: the scene does not exercise the plastic state";
+    const Difference r = compare(one, plain, one.dts);
+    report("implicit: 1 rank vs 2 ranks", r);
+    EXPECT_LE(r.dx, 1e-6);
+    EXPECT_LE(r.dv, 1e-4);
+  }
+}
+
 TEST(Restart, AcrossRankCounts) {
   ASSERT_EQ(sizeOf(PETSC_COMM_WORLD), 2) << "run on 2 ranks";
   TempDir dir;

@@ -51,6 +51,12 @@ struct Case {
 
 std::vector<Case> cases() {
   return {
+      {"implicit with the linear kernel", edit({{3, "time: {end: 1, integrator: implicit}"}, {7, "kernel: linear"}}),
+       "t.yaml:3: time.integrator", {"implicit needs kernel quadratic or cubic"}},
+      {"implicit misspelt", edit({{3, "time: {end: 1, integrator: implicitt}"}}), "t.yaml:3: time.integrator",
+       {"allowed: explicit, implicit"}},
+      {"hessian without the implicit integrator", edit({{3, "time: {end: 1, hessian: assembled}"}}),
+       "t.yaml:3: time.hessian", {"implicit integrator only"}},
       {"unknown top-level key", edit({{7, "colour: red"}}), "t.yaml:7: colour: unknown key",
        {"allowed: dimension, domain, kernel"}},
       {"unknown nested key, typo", edit({{2, "domain: {lower: [0, 0], upper: [1, 1], dx: 0.1, blok_size: 4}"}}),
