@@ -988,6 +988,11 @@ def study_section(study, results, figures, doc_dir, out=None):
                          f"{r['height']:.3f}", f"{r['mass_balance']:.1e}",
                          "reference" if r.get("is_reference") else f"{r['error']:.3f}", f"{r['wall_seconds']:.1f}",
                          f"{step_seconds(r):.1f}"])
+        if any("newton" in r for r in results):  # the implicit integrator's solves, per step
+            header += ["Newton / step", "Krylov / step"]
+            for row, r in zip(rows, results):
+                per = lambda k: f"{r[k] / r['steps']:.2f}" if k in r and r.get("steps") else ""
+                row += [per("newton"), per("krylov")]
     lines += [md_table(rows, header), ""]
     if failed:
         lines += [f"Failed cases: {len(failed)} (see their log.txt).", ""]
