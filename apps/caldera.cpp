@@ -16,6 +16,7 @@
 #include "core/error.hpp"
 #include "core/petsc_check.hpp"
 #include "io/earlier_frames.hpp"
+#include "io/output_lock.hpp"
 #include "particles/start_warnings.hpp"
 #include "core/stop_flag.hpp"
 #include "scene/scene.hpp"
@@ -71,6 +72,10 @@ int runScene(const Scene& scene, bool restart, bool overwrite) {
     sim.emplace(PETSC_COMM_WORLD, scene, given ? std::string(path) : checkpointPath(scene));
   } else {
     sim.emplace(PETSC_COMM_WORLD, scene);  // set-up first: a scene refused here removes nothing
+    // The lock before the earlier run's frames are looked at: a run that holds the folder is
+    // named as such, and --overwrite never removes the frames of a run that is writing them.
+    if (scene.write_output || scene.checkpoint_every_frames > 0)
+      sim->holdOutputLock(std::make_unique<OutputLock>(PETSC_COMM_WORLD, scene.output_directory, std::cerr));
     if (scene.write_output) clearEarlierRun(PETSC_COMM_WORLD, scene.output_directory, scene.file, overwrite);
   }
   return sim->run(std::cout) ? kExitOk : kExitStopped;

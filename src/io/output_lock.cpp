@@ -40,6 +40,7 @@ OutputLock::OutputLock(MPI_Comm comm, const std::string& folder, std::ostream& n
   h5::agree(comm, [&] {
     if (rank != 0) return;
     std::error_code ec;
+    created_ = !std::filesystem::exists(folder);
     std::filesystem::create_directories(folder, ec);
     if (ec || !std::filesystem::is_directory(folder))
       throw InputError("output directory " + folder + " cannot be created: " +
@@ -73,6 +74,8 @@ OutputLock::~OutputLock() {
   if (fd_ < 0) return;
   ::unlink(path_.c_str());  // while still holding it: a run waiting to take over finds no stale note
   ::close(fd_);
+  // A run refused before it wrote anything leaves no folder behind (rmdir keeps a folder with files).
+  if (created_) ::rmdir(path_.substr(0, path_.size() - std::string("/.caldera.lock").size()).c_str());
 }
 
 }  // namespace caldera

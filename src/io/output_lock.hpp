@@ -23,7 +23,8 @@ class OutputLock {
 
  private:
   std::string path_;
-  int fd_ = -1;  // rank 0 only
+  int fd_ = -1;            // rank 0 only
+  bool created_ = false;   // the folder did not exist before the lock
 };
 
 }  // namespace caldera

@@ -96,6 +96,7 @@ class BackwardEulerSolver {
   static PetscErrorCode shellMult(::Mat, ::Vec, ::Vec);
   static PetscErrorCode shellDiagonal(::Mat, ::Vec);
 
+  void createSnes();
   void number(const double* nodes);   // dofs of the owned nodes with mass; ghosts learn theirs
   void constrain(const double* nodes);
   void gatherParticles(const Particles<D>& P);
@@ -143,6 +144,15 @@ BackwardEulerSolver<D>::BackwardEulerSolver(MPI_Comm comm, const Scene& scene, c
   PetscBool logging = PETSC_FALSE;
   CALDERA_PETSC(PetscLogIsActive(&logging));
   if (!logging) CALDERA_PETSC(PetscLogDefaultBegin());
+  createSnes();
+}
+
+// The SNES with Caldera's defaults, then the user's options. Made once; again per step with the
+// assembled Hessian, whose multigrid levels (GAMG) cannot follow a new pattern after a reset.
+template <int D>
+void BackwardEulerSolver<D>::createSnes() {
+  const Scene& scene = scene_;
+  CALDERA_PETSC(SNESDestroy(&snes_));
   CALDERA_PETSC(SNESCreate(comm_, &snes_));
   CALDERA_PETSC(SNESSetOptionsPrefix(snes_, "momentum_"));
   CALDERA_PETSC(SNESSetType(snes_, SNESNEWTONLS));
@@ -308,8 +318,12 @@ template <int D>
 void BackwardEulerSolver<D>::resizeObjects() {
   const Impl& m = *impl_;
   const bool assembled = scene_.hessian == HessianForm::Assembled;
-  if (sizedFor_ == m.n * D && !assembled) return;  // an assembled pattern follows the particles
-  if (sizedFor_ != m.n * D) {
+  // Any rank's new size means new (collective) objects on every rank.
+  int resized = sizedFor_ != m.n * D, anyResized = 0;
+  CALDERA_MPI(MPI_Allreduce(&resized, &anyResized, 1, MPI_INT, MPI_MAX, comm_));
+  if (!anyResized && !assembled) return;  // an assembled pattern follows the particles
+  if (assembled) createSnes();
+  if (anyResized || assembled) {
     CALDERA_PETSC(SNESReset(snes_));  // work vectors of the old size
     CALDERA_PETSC(VecDestroy(&x_));
     CALDERA_PETSC(VecDestroy(&r_));

@@ -381,6 +381,11 @@ double Simulation<D>::step(double dt, bool syncHeat) {
 }
 
 template <int D>
+void Simulation<D>::holdOutputLock(std::unique_ptr<OutputLock> lock) {
+  lock_ = std::move(lock);
+}
+
+template <int D>
 void Simulation<D>::solveHeat(bool moving) {
   // Heat's own step: all the time since its last solve.
   auto t = timers_.scope(Stage::Heat);

@@ -114,6 +114,8 @@ class Simulation {
   const PlasticityReport& plasticity() const { return response_ ? response_->report() : kNoPlasticity; }  // last step
   // The implicit integrator's Newton solves (null with the explicit one or without mechanics).
   MomentumIntegrator<D>* momentum() { return momentum_.get(); }  // null without mechanics
+  // The output folder's lock, taken by the caller before run() (which takes it otherwise).
+  void holdOutputLock(std::unique_ptr<OutputLock> lock);
   const NewtonReport* newton() const {
     const auto* solver = momentum_ ? momentum_->implicitSolver() : nullptr;
     return solver ? &solver->report() : nullptr;

@@ -101,9 +101,11 @@ void refuseUnusedOptions(bool solved, KSP solver) {
       laterRead.insert(solveTime.begin(), solveTime.end());
     }
   }
-  // The momentum solver's report options are left to the check after its first Krylov solve.
-  for (const std::string& name : solveTime)
-    if (name.rfind("momentum_", 0) == 0) laterRead.insert(name);
+  // The implicit momentum solver has no matrix before its first step, so the options its set-up
+  // reads then (multigrid levels) and its report options are left to the check after its first
+  // Krylov solve (docs/implicit.md).
+  for (const std::string& name : ours)
+    if (!solved && name.rfind("momentum_", 0) == 0) laterRead.insert(name);
   std::string unused;
   for (const std::string& name : ours)
     if (!laterRead.count(name)) unused += (unused.empty() ? "-" : ", -") + name;

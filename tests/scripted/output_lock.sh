@@ -2,7 +2,8 @@
 # One run per output folder: the run holds <folder>/.caldera.lock (its pid and host) while it
 # writes. A second run into the folder, of the same scene or another, is exit 2 naming the holder,
 # and writes nothing there (the first run's frames stay its own); after the first run is killed
-# with SIGKILL (no clean-up), the next run takes the stale lock over with a note and runs; a run
+# with SIGKILL (no clean-up), the next run (--overwrite: the killed run left its frames) takes the
+# stale lock over with a note and runs; a run
 # that ends normally leaves no lock file.
 # usage: bash output_lock.sh <caldera> <source-dir>
 source "$(dirname "$0")/../support/scripted.bash"
@@ -33,7 +34,7 @@ done
 kill -KILL $ranks
 wait $mpid 2>/dev/null
 [ -s "$out/.caldera.lock" ] || fail "expected the killed run's lock file to stay"
-"$mpirun" -n 2 "$caldera" run "$work/short.yaml" > "$work/third.log" 2>&1
+"$mpirun" -n 2 "$caldera" run "$work/short.yaml" --overwrite > "$work/third.log" 2>&1
 rc=$?
 grep '^caldera' "$work/third.log"
 [ $rc -eq 0 ] || { cat "$work/third.log"; fail "exit $rc after a stale lock, expected 0"; }
