@@ -1,5 +1,5 @@
 // ψ, P = ∂ψ/∂F and H = ∂²ψ/∂F² of every elastic model, H optionally projected to its positive
-// semi-definite part: the per-particle pieces of the implicit momentum solve (spec §4).
+// semi-definite part: the per-particle pieces of the implicit momentum solve (docs/physics.md §4).
 //
 // Isotropy (Teran, Sifakis, Irving, Fedkiw 2005): with F = U diag(σ) V^T and ψ_i = ∂ψ/∂σ_i,
 // P = U diag(ψ_i) V^T, and in the basis of F-space made of

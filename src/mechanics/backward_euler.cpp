@@ -1,3 +1,7 @@
+// The implicit momentum solve (backward_euler.hpp). Over 500 lines for one reason: SNES's callbacks,
+// the energy, its gradient, the Hessian (its product, diagonal blocks and assembly) and the walls'
+// release all read one set of per-step arrays (SolverData), which stays private to this file so
+// that PETSc's Vec and Mat never reach a header.
 #include "mechanics/backward_euler.hpp"
 
 #include "core/error.hpp"

@@ -1,4 +1,4 @@
-// Backward Euler on the grid velocities (spec §4): the velocities v of the nodes with mass at the
+// Backward Euler on the grid velocities (docs/physics.md §4, docs/implicit.md): the velocities v of the nodes with mass at the
 // end of the step minimise the incremental potential
 //     E(v) = Σ_i ½ m_i |v_i − v_i*|² + Σ_p V_p⁰ ψ(F_p(v)),   F_p(v) = (I + dt Σ_i v_i ∇Φ_iᵀ) F_pⁿ,
 // with v* = p/m + dt g. Newton on PETSc SNES (options prefix -momentum_; newtonls whose line search
@@ -12,6 +12,7 @@
 // its constraint, v − r/m with r the constraint's reaction (the unconstrained gradient): friction
 // from the normal impulse, and separation where the wall would have to pull.
 #pragma once
+#include "core/error.hpp"
 #include "core/stage_timers.hpp"
 #include "grid/block_grid.hpp"
 #include "physics/constitutive_response.hpp"
