@@ -547,5 +547,65 @@ TEST(Stability, HeatContrast1e6HugeTimeStep) {
   }
 }
 
+// The implicit integrator (time.integrator: implicit) on the hard cases its large steps meet: its
+// step comes from the motion alone (cfl 0.5 of max |v|, dt_max 2e-3 s, 10x the explicit cases'),
+// backward Euler dissipates, so every case is held to the same checks and E <= E_0 (1 + 1e-3).
+const char* kImplicitTime = "{end: 10.0, cfl: 0.5, dt_max: 2.0e-3, integrator: implicit}";
+
+void reportNewton(const Simulation<2>& sim, const char* name) {
+  int rank = 0;
+  MPI_Comm_rank(world(), &rank);
+  const NewtonReport& n = *sim.newton();
+  if (rank == 0)
+    std::printf("%s: %ld implicit solves, %.2f Newton and %.1f Krylov iterations per step, %ld retries\n", name,
+                n.solves, double(n.newton) / std::max(1L, n.solves), double(n.krylov) / std::max(1L, n.solves),
+                n.retries);
+}
+
+// A fast impact: sand thrown at 10 m/s into a sticky wall; the motion sets the step (a particle
+// crosses half a cell per step), and the wall must stop it within the solve's constraints.
+TEST(Stability, ImplicitFastImpact) {
+  SandScene s;
+  s.time = kImplicitTime;
+  s.gravity = false;
+  s.bodies = "  - {shape: box, lower: [0.1, 0.2], upper: [0.3, 0.4], material: sand, particles_per_cell: 9, velocity: [-10, 0]}\n";
+  s.boundaries = "{default: {type: separating, friction: 0.5}, x_lower: {type: sticky}}";
+  Simulation<2> sim(world(), s.parse("implicit-impact"));
+  const Outcome o = runCase(sim, 400, Limits{}, "implicit: sand at 10 m/s into a sticky wall", 0, {}, 0.2);
+  ASSERT_TRUE(o.ok);
+  reportNewton(sim, "implicit impact");
+  EXPECT_LT(o.last.kinetic, 0.2 * o.first.kinetic) << "the wall did not stop it";
+}
+
+// A stiffness contrast of 1e4: a soft elastic block (E = 1e5 Pa) resting on a stiff one (1e9 Pa)
+// on a sticky floor, under gravity. The stiff block's explicit step would be 1e-6 s.
+TEST(Stability, ImplicitStiffnessContrast1e4) {
+  SandScene s;
+  s.time = kImplicitTime;
+  s.plasticity = false;
+  s.materials = "  - {name: soft, model: stvk_hencky, density: 1000, youngs_modulus: 1.0e5, poisson_ratio: 0.3}\n"
+                "  - {name: stiff, model: stvk_hencky, density: 2000, youngs_modulus: 1.0e9, poisson_ratio: 0.3}\n";
+  s.bodies = "  - {shape: box, lower: [0.2, 0.02], upper: [0.4, 0.12], material: stiff, particles_per_cell: 4}\n"
+             "  - {shape: box, lower: [0.25, 0.12], upper: [0.35, 0.22], material: soft, particles_per_cell: 4}\n";
+  Simulation<2> sim(world(), s.parse("implicit-contrast"));
+  const Outcome o = runCase(sim, 300, Limits{}, "implicit: stiffness contrast 1e4", 0, {}, 0.3);
+  ASSERT_TRUE(o.ok);
+  reportNewton(sim, "implicit contrast");
+  EXPECT_GT(o.minY, 0.01);
+}
+
+// Nearly massless nodes: one jittered particle per cell, so the stencils' edge nodes get weights
+// down to ~1e-6 of a particle's mass, in a column dropped onto the floor.
+TEST(Stability, ImplicitNearlyMasslessNodes) {
+  SandScene s;
+  s.time = kImplicitTime;
+  s.bodies = "  - {shape: box, lower: [0.25, 0.3], upper: [0.35, 0.5], material: sand, particles_per_cell: 1, jitter: true}\n";
+  Simulation<2> sim(world(), s.parse("implicit-sparse"));
+  const Outcome o = runCase<2>(sim, 600, Limits{}, "implicit: one jittered particle per cell, dropped", 0, {}, 0.5);
+  ASSERT_TRUE(o.ok);
+  reportNewton(sim, "implicit sparse drop");
+  EXPECT_LT(o.last.kinetic, 0.05 * o.first.total_energy()) << "not settled";
+}
+
 }  // namespace
 }  // namespace caldera
