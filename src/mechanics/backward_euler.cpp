@@ -173,8 +173,8 @@ void BackwardEulerSolver<D>::createSnes() {
   // Eisenstat-Walker, for the same deposit; docs/implicit.md).
   CALDERA_PETSC(KSPSetTolerances(ksp, 1e-2, PETSC_DEFAULT, PETSC_DEFAULT, 2000));
   CALDERA_PETSC(KSPGetPC(ksp, &pc));
-  // Point-block Jacobi: each node's D×D block inverted (plain Jacobi stalled CG in a contact case
-  // that point-block Jacobi solved in tens of iterations; docs/implicit.md).
+  // Point-block Jacobi: each node's D×D block inverted, which couples a walled node's free and
+  // fixed components correctly (on the elastic drop it needs as many CG iterations as Jacobi).
   CALDERA_PETSC(PCSetType(pc, PCPBJACOBI));
   CALDERA_PETSC(SNESSetObjective(snes_, objectiveCallback, this));
   CALDERA_PETSC(SNESSetFunction(snes_, nullptr, gradientCallback, this));
@@ -464,14 +464,16 @@ template <int D>
 void BackwardEulerSolver<D>::applyHessian(::Vec in, ::Vec out) const {
   Impl& m = *impl_;
   // Fixed components: identity rows and columns.
-  std::vector<double> v(grid_.localNodes() * D, 0.0);
+  std::vector<double>& v = m.velocity;  // scratch: energy and gradient scatter their own
+  v.assign(grid_.localNodes() * D, 0.0);
   const PetscScalar* a;
   CALDERA_PETSC(VecGetArrayRead(in, &a));
   for (PetscInt k = 0; k < m.n; ++k)
     for (int c = 0; c < D; ++c)
       v[static_cast<std::size_t>(m.nodeOfDof[k]) * D + c] = m.fixed[k * D + c] ? 0.0 : a[k * D + c];
   grid_.copyOwnersToGhosts(v.data(), D);
-  std::vector<double> y(grid_.localNodes() * D, 0.0);
+  std::vector<double>& y = m.force;
+  y.assign(grid_.localNodes() * D, 0.0);
   for (std::size_t p = 0; p < m.np; ++p) {
     Mat<D> dF = Mat<D>::Zero();
     for (int s = 0; s < m.S; ++s) {
@@ -698,12 +700,9 @@ void BackwardEulerSolver<D>::solve(const Particles<D>& P, double dt, const Vec<D
   CALDERA_PETSC(SNESGetConvergedReason(snes_, &reason));
   CALDERA_PETSC(SNESGetIterationNumber(snes_, &its));
   CALDERA_PETSC(SNESGetLinearSolveIterations(snes_, &lits));
-  const double hessian = eventSeconds("MatMult") + eventSeconds("SNESJacobianEval") - hessianBefore;
-  const double pc = eventSeconds("PCSetUp") + eventSeconds("PCApply") - pcBefore;
-  timers_.countWithin(Stage::Hessian, Stage::Newton, hessian);
-  timers_.countWithin(Stage::Preconditioner, Stage::Newton, pc);
-  report_.hessianSeconds += hessian;
-  report_.preconditionerSeconds += pc;
+  timers_.countWithin(Stage::Hessian, Stage::Newton,
+                      eventSeconds("MatMult") + eventSeconds("SNESJacobianEval") - hessianBefore);
+  timers_.countWithin(Stage::Preconditioner, Stage::Newton, eventSeconds("PCSetUp") + eventSeconds("PCApply") - pcBefore);
   report_.newton += its;
   report_.krylov += lits;
   if (reason < 0) {
@@ -713,8 +712,6 @@ void BackwardEulerSolver<D>::solve(const Particles<D>& P, double dt, const Vec<D
     throw NewtonFailure(os.str());
   }
   ++report_.solves;
-  report_.lastNewton = static_cast<int>(its);
-  report_.lastKrylov = static_cast<int>(lits);
   releaseWalls(x_, nodes);
 }
 

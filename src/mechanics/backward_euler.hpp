@@ -24,10 +24,9 @@
 namespace caldera {
 
 // What the solves did (global counts).
+// (Their times are the stage timers' newton, hessian and precond.)
 struct NewtonReport {
   long solves = 0, newton = 0, krylov = 0, retries = 0;  // cumulative
-  int lastNewton = 0, lastKrylov = 0;                    // the last accepted step
-  double hessianSeconds = 0, preconditionerSeconds = 0;  // cumulative, inside the solve
 };
 
 // A Newton solve that did not converge; the caller retries a shorter step or stops (exit 3).
