@@ -5,7 +5,8 @@
 //                                               unless --overwrite (which removes them first)
 //   caldera restart scene.yaml [-checkpoint file] [PETSc options]
 //                                               continue from a checkpoint, on any number of ranks
-//   caldera check scene.yaml                    validate; print the resolved scene and a memory estimate
+//   caldera check scene.yaml [PETSc options]    every rule of run (set-up, walls, options), the resolved
+//                                               scene, the memory and a few steps' cost estimate
 //   --max-memory SIZE (check, run, restart)     refuse scenes estimated above SIZE (24G, 512M, bytes)
 //                                               instead of above the machine's memory
 //   caldera --help                              this text
@@ -34,6 +35,7 @@
 #include <iomanip>
 #include <iostream>
 #include <optional>
+#include <sstream>
 
 using namespace caldera;
 
@@ -42,7 +44,7 @@ namespace {
 const char* kUsage =
     "usage: caldera run <scene.yaml> [--overwrite] [PETSc options]\n"
     "       caldera restart <scene.yaml> [-checkpoint <file>] [PETSc options]\n"
-    "       caldera check <scene.yaml> [--overwrite]\n"
+    "       caldera check <scene.yaml> [--overwrite] [PETSc options]\n"
     "       caldera --version\n"
     "       --max-memory <size> (check, run, restart): the memory limit for the scene's estimate (24G,\n"
     "       512M, bytes); default: the machine's memory\n"
@@ -60,6 +62,31 @@ void printEstimate(const Scene& s, const MemoryEstimate& e) {
             << "memory (estimate): " << bytes << " bytes per particle, " << std::setprecision(3)
             << b.particles * bytes / 1048576.0 << " MiB of particle state; the whole run about " << e.describe()
             << "\n";
+}
+
+// What run would do before its first frame, then a few steps to measure the cost (no output).
+template <int D>
+void checkScene(const Scene& scene, int rank) {
+  Simulation<D> sim(PETSC_COMM_WORLD, scene);  // seeding and set-up: every rule run applies
+  constexpr double kMeasureSeconds = 3;
+  const RunEstimate e = sim.rehearse(kMeasureSeconds);
+  if (rank != 0) return;
+  int ranks = 1;
+  MPI_Comm_size(PETSC_COMM_WORLD, &ranks);
+  const double wall = e.wall();
+  std::ostringstream os;
+  os << std::setprecision(3) << "run estimate: the first step is " << e.first_dt << " s, so about " << e.steps
+     << " steps to t = " << scene.end_time << " s; " << e.measured << " steps measured, " << e.seconds_per_step
+     << " s each on " << ranks << " rank(s): about ";
+  if (wall < 120) os << wall << " s";
+  else if (wall < 7200) os << wall / 60 << " min";
+  else os << wall / 3600 << " h";
+  os << " of wall time, without output (an estimate: the step follows the flow's speed"
+     << (scene.has(Effect::Mechanics) && scene.momentum_integrator == MomentumIntegration::Explicit
+             ? " and the elastic wave speed"
+             : "")
+     << ")\n";
+  std::cout << os.str();
 }
 
 template <int D>
@@ -185,7 +212,10 @@ int main(int argc, char** argv) {
         if (earlier > 0)
           std::cout << "output: run --overwrite will first remove " << earlier << " file(s) of an earlier run in "
                     << scene.output_directory << "\n";
+        std::cout << std::flush;
       }
+      if (scene.dimension == 2) checkScene<2>(scene, rank);
+      else checkScene<3>(scene, rank);
     } else {
       const bool restart = command == "restart";
       code = scene.dimension == 2 ? runScene<2>(scene, restart, overwrite) : runScene<3>(scene, restart, overwrite);

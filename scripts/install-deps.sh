@@ -3,7 +3,7 @@
 set -euo pipefail
 packages=(build-essential cmake ninja-build pkg-config petsc-dev libeigen3-dev libmetis-dev
           libhdf5-openmpi-dev libgtest-dev libyaml-cpp-dev nlohmann-json3-dev
-          python3-h5py python3-matplotlib python3-numpy hdf5-tools)
+          python3-h5py python3-matplotlib python3-numpy python3-yaml hdf5-tools)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -520,13 +520,9 @@ bool Simulation<D>::run(std::ostream& out) {
     os << "\n";
     say(os.str());
   }
-  // Set-up ends here. The heat solver is built once (operator and preconditioner) so that every
-  // option it will read has been read; an option of Caldera's that nothing read is then an error.
-  // The output directory is created only after that: a run refused during set-up (a bad option, a
-  // missing checkpoint) leaves nothing behind.
-  if (heat_ && heat_->operatorMatrix(grid_, 1, 1, scene_.dt_max))
-    CALDERA_PETSC_AS(NumericalError, KSPSetUp(heat_->solver()));
-  refuseUnusedOptions(false, heat_ ? heat_->solver() : nullptr);
+  // The output directory is created only after the options are checked: a run refused during
+  // set-up (a bad option, a missing checkpoint) leaves nothing behind.
+  checkOptionsBeforeSteps();
   if (!lock_ && (scene_.write_output || scene_.checkpoint_every_frames > 0))
     lock_ = std::make_unique<OutputLock>(comm_, scene_.output_directory, out);
   if (scene_.write_output) writer_ = std::make_unique<FrameWriter<D>>(comm_, scene_.output_directory);
@@ -536,7 +532,6 @@ bool Simulation<D>::run(std::ostream& out) {
   const long startStep = step_;
   StepSizes runSteps(false);  // this run's steps, for the summary
   bool solveOptionsChecked = false;  // options read only during a solve are checked after the first one
-  const long solvesBefore = heatSolves_;
   for (int frame = firstFrame; frame <= scene_.frames; ++frame) {
     const double target = frame * frameTime;
     const long firstStep = step_;
@@ -553,8 +548,7 @@ bool Simulation<D>::run(std::ostream& out) {
       const double taken = step(dt, dt == rest);  // heat catches up at the end of a frame
       frameSteps.add(taken, taken == rest && taken < stable);
       runSteps.add(taken, taken == rest && taken < stable);
-      const bool solved = (!heat_ || heatSolves_ > solvesBefore) && (!newton() || newton()->krylov > 0);
-      if (!solveOptionsChecked && solved) {
+      if (!solveOptionsChecked && firstSolvesDone()) {
         refuseUnusedOptions(true);
         solveOptionsChecked = true;
       }
@@ -600,6 +594,49 @@ bool Simulation<D>::run(std::ostream& out) {
     say(os.str());
   }
   return true;
+}
+
+template <int D>
+void Simulation<D>::checkOptionsBeforeSteps() {
+  // The heat solver is built once (operator and preconditioner) so that every option it will read
+  // has been read; an option of Caldera's that nothing read is then an error.
+  if (heat_ && heat_->operatorMatrix(grid_, 1, 1, scene_.dt_max))
+    CALDERA_PETSC_AS(NumericalError, KSPSetUp(heat_->solver()));
+  refuseUnusedOptions(false, heat_ ? heat_->solver() : nullptr);
+}
+
+template <int D>
+bool Simulation<D>::firstSolvesDone() const {
+  return (!heat_ || heatSolves_ > 0) && (!newton() || newton()->krylov > 0);
+}
+
+template <int D>
+RunEstimate Simulation<D>::rehearse(double seconds) {
+  checkOptionsBeforeSteps();
+  RunEstimate e;
+  const double frameTime = scene_.end_time / scene_.frames;
+  e.first_dt = std::min(stableTimeStep(), frameTime);
+  e.steps = static_cast<long>(scene_.frames * std::ceil(frameTime / e.first_dt * (1 - 1e-9)));
+  // The first step pays one-time costs (the first preconditioner, first-touch pages): the rate is
+  // measured on the steps after it. Heat solves every few steps: enough steps to include one.
+  const int wanted = std::max(5, heatEvery_ + 2);
+  const long before = step_;
+  double start = MPI_Wtime(), measuredFrom = start;
+  int more = 1;
+  while (more) {
+    step(std::min(stableTimeStep(), frameTime));
+    if (step_ - before == 1) measuredFrom = MPI_Wtime();
+    // Rank 0's clock decides, so that every rank stops after the same step.
+    more = step_ - before < wanted && MPI_Wtime() - start < seconds && time_ < scene_.end_time;
+    CALDERA_MPI(MPI_Bcast(&more, 1, MPI_INT, 0, comm_));
+  }
+  // As run() after its first solves; a solver that has not solved yet gets the scratch solve.
+  refuseUnusedOptions(firstSolvesDone() || !heat_ || heatSolves_ > 0, heat_ ? heat_->solver() : nullptr);
+  e.measured = static_cast<int>(step_ - before);
+  double perStep = e.measured > 1 ? (MPI_Wtime() - measuredFrom) / (e.measured - 1) : MPI_Wtime() - start;
+  CALDERA_MPI(MPI_Bcast(&perStep, 1, MPI_DOUBLE, 0, comm_));
+  e.seconds_per_step = perStep;
+  return e;
 }
 
 template <int D>

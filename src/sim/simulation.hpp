@@ -53,6 +53,17 @@ ParticleBudget particleBudget(const Scene& scene);
 // The doubles each particle carries for the scene's effects (particleBudget's, without the count).
 int particleDoubles(const Scene& scene);
 
+// What a run of the scene will cost, from its first steps (caldera check): the first step's size
+// gives the step count, the steps after it the wall time per step. An estimate: the step changes
+// with the flow's speed (and, explicit, with the stiffness of the deformed state).
+struct RunEstimate {
+  double first_dt = 0;        // s
+  long steps = 0;             // to the end time at first_dt, frame by frame
+  int measured = 0;           // steps taken to measure the rate
+  double seconds_per_step = 0;
+  double wall() const { return steps * seconds_per_step; }
+};
+
 // Where a run of the scene writes its checkpoint (and a restart looks for it by default).
 inline std::string checkpointPath(const Scene& scene) { return scene.output_directory + "/checkpoint.h5"; }
 
@@ -89,6 +100,10 @@ class Simulation {
   // rank 0, and a summary at the end. Checkpoints every scene.checkpoint_every_frames frames, and
   // when SIGTERM/SIGINT asks the run to stop (then it returns false). Collective.
   bool run(std::ostream& progress);
+  // Everything run() does before its first frame but the output, then a few steps (at most about
+  // `seconds` of wall time) to measure their cost: every rule and option a run would refuse is
+  // refused here. Changes the state (check discards the Simulation). Collective.
+  RunEstimate rehearse(double seconds);
 
   // The complete state (every particle field, time, step, dt, frame, the scene's hash), in a file
   // whose layout does not depend on the rank count, written atomically. Collective.
@@ -157,6 +172,8 @@ class Simulation {
   void solveHeat(bool moving);
   bool heatDue(double dt, bool sync);  // adds dt to heat's lag; true when heat solves this step
   void writeFrame(int frame);
+  void checkOptionsBeforeSteps();  // the heat solver built once, then no unread option of Caldera's
+  bool firstSolvesDone() const;    // every solver has solved once (its solve-time options are read)
 
   MPI_Comm comm_;
   int rank_ = 0, size_ = 1;
