@@ -9,6 +9,8 @@
 //                                               scene, the memory and a few steps' cost estimate
 //   --max-memory SIZE (check, run, restart)     refuse scenes estimated above SIZE (24G, 512M, bytes)
 //                                               instead of above the machine's memory
+//   --progress SECONDS (run, restart)           a progress line inside a frame after this much wall
+//                                               time (default 10; 0: only the frame lines)
 //   caldera --help                              this text
 //   caldera --version                           the version and the git commit of the build
 // SIGTERM or SIGINT: the step finishes, a checkpoint is written, exit code 4.
@@ -20,6 +22,7 @@
 #include "io/output_lock.hpp"
 #include "particles/start_warnings.hpp"
 #include "core/stop_flag.hpp"
+#include "core/strict_number.hpp"
 #include "scene/scene.hpp"
 #include "sim/memory_estimate.hpp"
 #include "sim/simulation.hpp"
@@ -48,6 +51,8 @@ const char* kUsage =
     "       caldera --version\n"
     "       --max-memory <size> (check, run, restart): the memory limit for the scene's estimate (24G,\n"
     "       512M, bytes); default: the machine's memory\n"
+    "       --progress <seconds> (run, restart): a progress line inside a long frame this often (default 10;\n"
+    "       0: none)\n"
     "PETSc options of the heat solver take the prefix -heat_ (e.g. -heat_ksp_type cg -heat_pc_type gamg).\n"
     "A run into an output folder holding an earlier run's frames is refused; --overwrite removes\n"
     "that run's frames, particles.xdmf and checkpoint.h5 first.\n"
@@ -90,7 +95,7 @@ void checkScene(const Scene& scene, int rank) {
 }
 
 template <int D>
-int runScene(const Scene& scene, bool restart, bool overwrite) {
+int runScene(const Scene& scene, bool restart, bool overwrite, double progressSeconds) {
   std::optional<Simulation<D>> sim;  // a restart is built from its checkpoint: nothing is seeded
   if (restart) {
     char path[PETSC_MAX_PATH_LEN] = "";
@@ -105,6 +110,7 @@ int runScene(const Scene& scene, bool restart, bool overwrite) {
       sim->holdOutputLock(std::make_unique<OutputLock>(PETSC_COMM_WORLD, scene.output_directory, std::cerr));
     if (scene.write_output) clearEarlierRun(PETSC_COMM_WORLD, scene.output_directory, scene.file, overwrite);
   }
+  sim->setProgressInterval(progressSeconds);
   return sim->run(std::cout) ? kExitOk : kExitStopped;
 }
 
@@ -147,19 +153,29 @@ int main(int argc, char** argv) {
     return kExitBadInput;
   }
   const std::string path = argv[2];
-  // --max-memory is Caldera's own: taken out before PETSc sees the options.
-  std::string maxMemory;
-  for (int k = 3; k < argc; ++k)
-    if (!std::strcmp(argv[k], "--max-memory")) {
-      if (k + 1 >= argc) {
-        std::cerr << "caldera: error: --max-memory needs a size (such as 24G)\n";
-        return kExitBadInput;
-      }
-      maxMemory = argv[k + 1];
-      for (int j = k; j + 2 <= argc; ++j) argv[j] = argv[j + 2];
-      argc -= 2;
-      --k;
+  // --max-memory and --progress are Caldera's own: taken out before PETSc sees the options.
+  std::string maxMemory, progress;
+  for (int k = 3; k < argc; ++k) {
+    const bool memory = !std::strcmp(argv[k], "--max-memory"), every = !std::strcmp(argv[k], "--progress");
+    if (!memory && !every) continue;
+    if (k + 1 >= argc) {
+      std::cerr << "caldera: error: " << argv[k] << (memory ? " needs a size (such as 24G)\n" : " needs a number of seconds\n");
+      return kExitBadInput;
     }
+    (memory ? maxMemory : progress) = argv[k + 1];
+    for (int j = k; j + 2 <= argc; ++j) argv[j] = argv[j + 2];
+    argc -= 2;
+    --k;
+  }
+  double progressSeconds = Simulation<2>::kProgressSeconds;
+  if (!progress.empty()) {
+    const auto seconds = strictNumber(progress);
+    if (!seconds || !(*seconds >= 0)) {
+      std::cerr << "caldera: error: --progress " << progress << ": must be a number of seconds >= 0 (0: no progress lines)\n";
+      return kExitBadInput;
+    }
+    progressSeconds = *seconds;
+  }
   // PETSc sees the arguments after the scene file (its options), plus PETSC_OPTIONS. Its errors
   // (a missing -options_file, a bad -heat_ value) reach the user as one line, not a traceback.
   argv[2] = argv[0];
@@ -218,7 +234,8 @@ int main(int argc, char** argv) {
       else checkScene<3>(scene, rank);
     } else {
       const bool restart = command == "restart";
-      code = scene.dimension == 2 ? runScene<2>(scene, restart, overwrite) : runScene<3>(scene, restart, overwrite);
+      code = scene.dimension == 2 ? runScene<2>(scene, restart, overwrite, progressSeconds)
+                                   : runScene<3>(scene, restart, overwrite, progressSeconds);
     }
   } catch (const InputError& e) {
     if (rank == 0) std::cerr << "caldera: error: " << e.what() << "\n";

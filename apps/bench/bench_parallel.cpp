@@ -178,7 +178,7 @@ int bench(MPI_Comm comm) {
   MPI_Bcast(&bytes, 1, MPI_DOUBLE, 0, comm);
   MPI_Barrier(comm);
   t0 = MPI_Wtime();
-  const Checkpoint<3> c = readCheckpoint<3>(comm, path, hashScene(scene.text));
+  const Checkpoint<3> c = readCheckpoint<3>(comm, path);
   MPI_Barrier(comm);
   const double readSeconds = MPI_Wtime() - t0;
   t0 = MPI_Wtime();

@@ -73,7 +73,7 @@ std::vector<std::string> splitNames(const std::string& s) {
 
 template <int D>
 void writeCheckpoint(MPI_Comm comm, const std::string& path, const Particles<D>& particles,
-                     const CheckpointState& state, const std::string& scene_hash) {
+                     const CheckpointState& state, const std::string& scene_text) {
   int rank = 0;
   MPI_Comm_rank(comm, &rank);
   const Index total = globalCount(comm, particles);
@@ -99,7 +99,8 @@ void writeCheckpoint(MPI_Comm comm, const std::string& path, const Particles<D>&
       h5::writeAttribute(file, "step", std::int64_t(state.step), tmp);
       h5::writeAttribute(file, "dt", state.dt, tmp);
       h5::writeAttribute(file, "frame", std::int64_t(state.frame), tmp);
-      h5::writeAttribute(file, "scene_hash", scene_hash, tmp);
+      h5::writeAttribute(file, "scene_hash", hashScene(scene_text), tmp);
+      h5::writeAttribute(file, "scene", scene_text, tmp);
     });
     writeParticleGroup<D>(comm, file, tmp, order, total);
     if (state.heat) h5::agree(comm, [&] { writeHeatHistory(comm, file, tmp, *state.heat); });
@@ -125,8 +126,7 @@ void writeCheckpoint(MPI_Comm comm, const std::string& path, const Particles<D>&
 }
 
 template <int D>
-Checkpoint<D> readCheckpoint(MPI_Comm comm, const std::string& path,
-                             const std::string& expected_scene_hash) {
+Checkpoint<D> readCheckpoint(MPI_Comm comm, const std::string& path) {
   int rank = 0, size = 1;
   MPI_Comm_rank(comm, &rank);
   MPI_Comm_size(comm, &size);
@@ -161,10 +161,8 @@ Checkpoint<D> readCheckpoint(MPI_Comm comm, const std::string& path,
       if (dimension != D)
         throw InputError(where + "written by a " + std::to_string(dimension) +
                          "D run, this run is " + std::to_string(D) + "D");
-      const std::string hash = h5::readStringAttribute(file, "scene_hash", path);
-      if (hash != expected_scene_hash)
-        throw InputError(where + "written for a different scene (checkpoint scene hash " + hash +
-                         ", this scene's hash " + expected_scene_hash + ")");
+      out.state.scene_hash = h5::readStringAttribute(file, "scene_hash", path);
+      if (h5::hasAttribute(file, "scene", path)) out.state.scene = h5::readStringAttribute(file, "scene", path);
       out.state.time = h5::readDoubleAttribute(file, "time", path);
       out.state.step = static_cast<long>(h5::readIntAttribute(file, "step", path));
       out.state.dt = h5::readDoubleAttribute(file, "dt", path);
@@ -311,7 +309,7 @@ template void writeCheckpoint<2>(MPI_Comm, const std::string&, const Particles<2
                                  const CheckpointState&, const std::string&);
 template void writeCheckpoint<3>(MPI_Comm, const std::string&, const Particles<3>&,
                                  const CheckpointState&, const std::string&);
-template Checkpoint<2> readCheckpoint<2>(MPI_Comm, const std::string&, const std::string&);
-template Checkpoint<3> readCheckpoint<3>(MPI_Comm, const std::string&, const std::string&);
+template Checkpoint<2> readCheckpoint<2>(MPI_Comm, const std::string&);
+template Checkpoint<3> readCheckpoint<3>(MPI_Comm, const std::string&);
 
 }  // namespace caldera

@@ -25,6 +25,10 @@ struct CheckpointState {
   double dt = 0;
   int frame = 0;
   std::optional<HeatHistory> heat;  // scenes with heat: the group /heat (io/heat_checkpoint.hpp)
+  // Read back only: the scene file's text the run was started from, and its hash (checkpoints
+  // written before the text was kept have the hash alone).
+  std::optional<std::string> scene;
+  std::string scene_hash;
 };
 
 template <int D>
@@ -36,19 +40,19 @@ struct Checkpoint {
 // FNV-1a 64 of the scene file's text, 16 lowercase hex digits.
 std::string hashScene(const std::string& text);
 
-// Collective. Writes every field the Particles holds (whatever effects added). The particles are
-// not modified. Throws std::runtime_error naming the file, on every rank.
+// Collective. Writes every field the Particles holds (whatever effects added) and the scene's text
+// (so that a restart can compare its scene key by key). The particles are not modified. Throws
+// std::runtime_error naming the file, on every rank.
 template <int D>
 void writeCheckpoint(MPI_Comm comm, const std::string& path, const Particles<D>& particles,
-                     const CheckpointState& state, const std::string& scene_hash);
+                     const CheckpointState& state, const std::string& scene_text);
 
 // Collective, any rank count. Rank r receives ids [r·N/P, (r+1)·N/P). Throws InputError naming
 // the path and the reason for: a missing file, a file that is not a Caldera checkpoint, a damaged
 // or truncated file (HDF5 cannot open it, a dataset is missing or has the wrong size), a format
-// version or dimension mismatch, or a scene hash different from expected_scene_hash (both shown).
+// version or dimension mismatch. Whether the scene may continue it is the caller's (state.scene).
 template <int D>
-Checkpoint<D> readCheckpoint(MPI_Comm comm, const std::string& path,
-                             const std::string& expected_scene_hash);
+Checkpoint<D> readCheckpoint(MPI_Comm comm, const std::string& path);
 
 // Collective. Throws InputError on every rank, naming the path, the dataset and the particle id
 // (the lowest of the first bad one on each rank), for a state no run of the scene could have

@@ -13,6 +13,7 @@
 #include "particles/seeding.hpp"
 #include "physics/grid_velocity.hpp"
 #include "physics/thermomechanics.hpp"
+#include "sim/continuation.hpp"
 #include "sim/stop_request.hpp"
 #include "sim/unused_options.hpp"
 
@@ -474,12 +475,13 @@ void Simulation<D>::checkpoint(const std::string& path) const {
     state.heat->heat_lag = heatLag_;
     state.heat->heat_lag_steps = heatLagSteps_;
   }
-  writeCheckpoint<D>(comm_, path, P_, state, hashScene(scene_.text));
+  writeCheckpoint<D>(comm_, path, P_, state, scene_.text);
 }
 
 template <int D>
 void Simulation<D>::restore(const std::string& path) {
-  Checkpoint<D> c = readCheckpoint<D>(comm_, path, hashScene(scene_.text));
+  Checkpoint<D> c = readCheckpoint<D>(comm_, path);
+  const Continuation changes = continuation(path, c.state, scene_);  // the same on every rank
   const auto& mine = P_.fields();
   const auto& theirs = c.particles.fields();
   bool same = mine.size() == theirs.size();
@@ -495,6 +497,7 @@ void Simulation<D>::restore(const std::string& path) {
   step_ = c.state.step;
   lastDt_ = c.state.dt;
   frame_ = c.state.frame;
+  restartNote_ = changes.describe();
   setUp();  // stress and wave speed are part of the state: nothing is recomputed
   if (heat_) {
     heat_->restoreHistory(*c.state.heat);
@@ -511,13 +514,15 @@ bool Simulation<D>::run(std::ostream& out) {
   auto say = [&](const std::string& s) {
     if (rank_ == 0) out << s << std::flush;
   };
+  const Totals initial = totals();
   {
     std::ostringstream os;
-    const Totals t = totals();
+    const Totals& t = initial;
     os << "caldera: " << D << "D, " << t.particles << " particles on " << size_ << " rank(s), effects:";
     for (Effect e : scene_.effects) os << ' ' << effectName(e);
     if (step_ > 0) os << "; restarted at t = " << time_ << ", step " << step_;
     os << "\n";
+    if (!restartNote_.empty()) os << "restart: " << restartNote_ << "\n";
     say(os.str());
   }
   // The output directory is created only after the options are checked: a run refused during
@@ -530,6 +535,8 @@ bool Simulation<D>::run(std::ostream& out) {
   const int firstFrame = frame_ + 1;
   const double startTime = time_;
   const long startStep = step_;
+  runStartStep_ = step_;
+  double lastLine = MPI_Wtime();  // rank 0's clock: the progress line is rank 0's alone
   StepSizes runSteps(false);  // this run's steps, for the summary
   bool solveOptionsChecked = false;  // options read only during a solve are checked after the first one
   for (int frame = firstFrame; frame <= scene_.frames; ++frame) {
@@ -553,6 +560,17 @@ bool Simulation<D>::run(std::ostream& out) {
         solveOptionsChecked = true;
       }
       lastDt_ = taken;
+      if (progressSeconds_ > 0 && rank_ == 0 && MPI_Wtime() - lastLine >= progressSeconds_) {
+        // Inside a long frame: where the run is, from rank 0 alone (no collective).
+        const double wall = MPI_Wtime() - start, done = (time_ - startTime) / (scene_.end_time - startTime);
+        std::ostringstream os;
+        os << std::setprecision(4) << "  ... t " << time_ << " (frame " << frame << "/" << scene_.frames << ", "
+           << std::setprecision(3) << 100 * (time_ - (frame - 1) * frameTime) / frameTime << "%)  dt "
+           << std::setprecision(4) << taken << "  steps " << step_ - firstStep << "  wall " << wall << " s  eta "
+           << (done > 0 ? wall / done - wall : 0.0) << " s\n";
+        out << os.str() << std::flush;
+        lastLine = MPI_Wtime();
+      }
       int stop = stopRequested() ? 1 : 0, anyStop = 0;
       CALDERA_MPI(MPI_Allreduce(&stop, &anyStop, 1, MPI_INT, MPI_MAX, comm_));
       if (anyStop) {
@@ -570,6 +588,7 @@ bool Simulation<D>::run(std::ostream& out) {
       checkpoint(checkpointPath());
     }
     const double wall = MPI_Wtime() - start;
+    lastLine = MPI_Wtime();
     std::ostringstream os;
     os << std::setprecision(4) << "frame " << frame << "/" << scene_.frames << "  t " << time_ << "  dt "
        << frameSteps.median() << " (min " << frameSteps.smallest() << ")"
@@ -587,6 +606,10 @@ bool Simulation<D>::run(std::ostream& out) {
   say(summary());
   {
     std::ostringstream os;
+    os << std::setprecision(4) << "energy (" << (D == 2 ? "J/m" : "J") << "): " << energyLine(initial) << " at t = "
+       << startTime << " s; " << energyLine(totals()) << " at t = " << time_ << " s";
+    if (response_ && scene_.has(Effect::PlasticHeating)) os << "; plastic heat " << plasticHeat() << " so far";
+    os << "\n";
     os << std::setprecision(4) << "wall time " << MPI_Wtime() - start << " s (this run, after set-up); "
        << step_ - startStep << " steps over " << time_ - startTime << " s: dt min " << runSteps.smallest()
        << ", mean " << (step_ > startStep ? (time_ - startTime) / (step_ - startStep) : 0.0) << ", max "
@@ -594,6 +617,16 @@ bool Simulation<D>::run(std::ostream& out) {
     say(os.str());
   }
   return true;
+}
+
+template <int D>
+std::string Simulation<D>::energyLine(const Totals& t) const {
+  std::ostringstream os;
+  os << std::setprecision(4) << "kinetic " << t.kinetic;
+  if (mechanics_) os << ", elastic " << t.elastic;
+  if (scene_.has(Effect::Gravity)) os << ", potential " << t.potential;
+  if (heat_) os << ", thermal " << t.thermal;
+  return os.str();
 }
 
 template <int D>
@@ -659,8 +692,11 @@ std::string Simulation<D>::summary() const {
                : std::string())
        << "\n";
   const double stepSeconds = total - worst[static_cast<int>(Stage::Output)];
-  os << std::defaultfloat << std::setprecision(4) << "steps " << step_ << ", particle-steps " << totalPs
-     << ", particle-steps/s " << (stepSeconds > 0 ? totalPs / stepSeconds : 0) << " (" << size_ << " rank(s))\n";
+  // This run's counts (its timers and particle-steps start at its set-up), and a restart's total.
+  os << std::defaultfloat << std::setprecision(4) << "steps " << step_ - runStartStep_ << ", particle-steps " << totalPs
+     << ", particle-steps/s " << (stepSeconds > 0 ? totalPs / stepSeconds : 0) << " (" << size_ << " rank(s))";
+  if (runStartStep_ > 0) os << "; this run, restarted at step " << runStartStep_ << " (" << step_ << " since t = 0)";
+  os << "\n";
   if (heat_) {
     os << "heat: " << heatSolves_ << " solves";
     if (mechanics_)

@@ -155,6 +155,9 @@ class Simulation {
   void rebuildGridEveryStep(bool always) { alwaysRebuild_ = always; }
   // The stage summary table (rank 0 prints it).
   std::string summary() const;
+  // run() prints a progress line whenever this much wall time passed inside a frame (0: never).
+  void setProgressInterval(double seconds) { progressSeconds_ = seconds; }
+  static constexpr double kProgressSeconds = 10;
 
  private:
   struct Blank {};
@@ -172,6 +175,7 @@ class Simulation {
   void solveHeat(bool moving);
   bool heatDue(double dt, bool sync);  // adds dt to heat's lag; true when heat solves this step
   void writeFrame(int frame);
+  std::string energyLine(const Totals& t) const;  // the summary's energy figures
   void checkOptionsBeforeSteps();  // the heat solver built once, then no unread option of Caldera's
   bool firstSolvesDone() const;    // every solver has solved once (its solve-time options are read)
 
@@ -208,6 +212,7 @@ class Simulation {
   double time_ = 0;
   long step_ = 0;
   int frame_ = 0;         // last completed frame
+  std::string restartNote_;  // what changed in the scene since the checkpoint (restore)
   double lastDt_ = 0;
   std::size_t migrated_ = 0, escaped_ = 0;
   std::vector<int> migrationPeers_;
@@ -219,6 +224,8 @@ class Simulation {
   RebalanceReport lastRebalance_;
   int rebalances_ = 0;
   long particleSteps_ = 0;  // local particles summed over steps
+  long runStartStep_ = 0;   // the step this run (or restart) started from
+  double progressSeconds_ = kProgressSeconds;
 };
 
 }  // namespace caldera

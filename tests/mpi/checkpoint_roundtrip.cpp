@@ -87,7 +87,7 @@ template <int D>
 void writeDistributed(const std::string& path, Index n, const CheckpointState& state = kState) {
   std::vector<Index> ids = range(worldRank(), n, 2);
   std::reverse(ids.begin(), ids.end());
-  writeCheckpoint<D>(MPI_COMM_WORLD, path, makeParticles<D>(ids), state, hashScene(kScene));
+  writeCheckpoint<D>(MPI_COMM_WORLD, path, makeParticles<D>(ids), state, kScene);
 }
 
 void onRank0(const std::function<void()>& f) {
@@ -123,7 +123,7 @@ void roundTrip(const std::string& path, Index n) {
 
   // 2 ranks: contiguous id blocks.
   const int rank = worldRank();
-  Checkpoint<D> two = readCheckpoint<D>(MPI_COMM_WORLD, path, hashScene(kScene));
+  Checkpoint<D> two = readCheckpoint<D>(MPI_COMM_WORLD, path);
   const IdBlock block = idBlock(n, 2, rank);
   expectParticles<D>(two.particles, block.begin, block.end);
   expectState(two.state);
@@ -132,15 +132,15 @@ void roundTrip(const std::string& path, Index n) {
   MPI_Comm sub;
   MPI_Comm_split(MPI_COMM_WORLD, rank, 0, &sub);
   if (rank == 0) {
-    Checkpoint<D> one = readCheckpoint<D>(sub, path, hashScene(kScene));
+    Checkpoint<D> one = readCheckpoint<D>(sub, path);
     expectParticles<D>(one.particles, 0, n);
     expectState(one.state);
     // Written on 1 rank, read on 2: same again.
-    writeCheckpoint<D>(sub, path + ".np1", one.particles, one.state, hashScene(kScene));
+    writeCheckpoint<D>(sub, path + ".np1", one.particles, one.state, kScene);
   }
   MPI_Comm_free(&sub);
   MPI_Barrier(MPI_COMM_WORLD);
-  Checkpoint<D> again = readCheckpoint<D>(MPI_COMM_WORLD, path + ".np1", hashScene(kScene));
+  Checkpoint<D> again = readCheckpoint<D>(MPI_COMM_WORLD, path + ".np1");
   expectParticles<D>(again.particles, block.begin, block.end);
   expectState(again.state);
 }
@@ -156,7 +156,7 @@ TEST(Checkpoint, TruncatedFileIsRefused) {
     fs::resize_file(bad, fs::file_size(bad) / 2);
   });
   const std::string msg =
-      inputErrorMessage([&] { readCheckpoint<2>(MPI_COMM_WORLD, bad, hashScene(kScene)); });
+      inputErrorMessage([&] { readCheckpoint<2>(MPI_COMM_WORLD, bad); });
   EXPECT_NE(msg.find(bad), std::string::npos) << msg;
   EXPECT_EQ(msg.find("WRONG"), std::string::npos) << msg;
   EXPECT_EQ(msg.find("NO EXCEPTION"), std::string::npos) << msg;
@@ -179,31 +179,29 @@ TEST(Checkpoint, DatasetOfWrongSizeIsRefused) {
     h5::writeAttribute(d, "components", std::int64_t(1), bad);
   });
   const std::string msg =
-      inputErrorMessage([&] { readCheckpoint<2>(MPI_COMM_WORLD, bad, hashScene(kScene)); });
+      inputErrorMessage([&] { readCheckpoint<2>(MPI_COMM_WORLD, bad); });
   EXPECT_NE(msg.find("mass"), std::string::npos) << msg;
   EXPECT_NE(msg.find("wrong size"), std::string::npos) << msg;
 }
 
-TEST(Checkpoint, DifferentSceneIsRefusedNamingBothHashes) {
-  const std::string path = "checkpoint_hash.h5";
+TEST(Checkpoint, KeepsItsSceneTextAndHash) {
+  const std::string path = "checkpoint_scene.h5";
   writeDistributed<2>(path, 100);
-  const std::string other = hashScene("dimension: 2\neffects: [mechanics]\n");
-  const std::string msg = inputErrorMessage([&] { readCheckpoint<2>(MPI_COMM_WORLD, path, other); });
-  EXPECT_NE(msg.find(hashScene(kScene)), std::string::npos) << msg;
-  EXPECT_NE(msg.find(other), std::string::npos) << msg;
-  EXPECT_NE(msg.find(path), std::string::npos) << msg;
+  const Checkpoint<2> c = readCheckpoint<2>(MPI_COMM_WORLD, path);
+  ASSERT_TRUE(c.state.scene.has_value());
+  EXPECT_EQ(*c.state.scene, kScene);
+  EXPECT_EQ(c.state.scene_hash, hashScene(kScene));
 }
 
 TEST(Checkpoint, MissingForeignVersionAndDimensionAreRefused) {
   const std::string path = "checkpoint_misc.h5";
   writeDistributed<2>(path, 100);
-  const std::string hash = hashScene(kScene);
-  std::string msg = inputErrorMessage([&] { readCheckpoint<2>(MPI_COMM_WORLD, "no_such_checkpoint.h5", hash); });
+  std::string msg = inputErrorMessage([&] { readCheckpoint<2>(MPI_COMM_WORLD, "no_such_checkpoint.h5"); });
   EXPECT_NE(msg.find("does not exist"), std::string::npos) << msg;
 
   // Not HDF5 at all.
   onRank0([] { std::ofstream("checkpoint_text.h5") << "not hdf5\n"; });
-  msg = inputErrorMessage([&] { readCheckpoint<2>(MPI_COMM_WORLD, "checkpoint_text.h5", hash); });
+  msg = inputErrorMessage([&] { readCheckpoint<2>(MPI_COMM_WORLD, "checkpoint_text.h5"); });
   EXPECT_NE(msg.find("checkpoint_text.h5"), std::string::npos) << msg;
   EXPECT_EQ(msg.find("WRONG"), std::string::npos) << msg;
 
@@ -213,7 +211,7 @@ TEST(Checkpoint, MissingForeignVersionAndDimensionAreRefused) {
     FrameWriter<2> w(MPI_COMM_WORLD, "checkpoint_frames");
     w.write(makeParticles<2>(range(worldRank(), 10, 2)), 0, 0, 0);
   }
-  msg = inputErrorMessage([&] { readCheckpoint<2>(MPI_COMM_WORLD, "checkpoint_frames/frame_00000.h5", hash); });
+  msg = inputErrorMessage([&] { readCheckpoint<2>(MPI_COMM_WORLD, "checkpoint_frames/frame_00000.h5"); });
   EXPECT_NE(msg.find("not a Caldera checkpoint"), std::string::npos) << msg;
 
   // Another format version.
@@ -223,11 +221,11 @@ TEST(Checkpoint, MissingForeignVersionAndDimensionAreRefused) {
     ASSERT_GE(H5Adelete(file, "version"), 0);
     h5::writeAttribute(file, "version", std::int64_t(99), "checkpoint_v99.h5");
   });
-  msg = inputErrorMessage([&] { readCheckpoint<2>(MPI_COMM_WORLD, "checkpoint_v99.h5", hash); });
+  msg = inputErrorMessage([&] { readCheckpoint<2>(MPI_COMM_WORLD, "checkpoint_v99.h5"); });
   EXPECT_NE(msg.find("version 99"), std::string::npos) << msg;
 
   // A 2D checkpoint read by a 3D run.
-  msg = inputErrorMessage([&] { readCheckpoint<3>(MPI_COMM_WORLD, path, hash); });
+  msg = inputErrorMessage([&] { readCheckpoint<3>(MPI_COMM_WORLD, path); });
   EXPECT_NE(msg.find("2D"), std::string::npos) << msg;
 }
 
@@ -240,7 +238,7 @@ TEST(Checkpoint, LeftoverTmpFromACrashDoesNotMatter) {
     fs::copy_file(path, path + ".tmp", fs::copy_options::overwrite_existing);
     fs::resize_file(path + ".tmp", fs::file_size(path) / 3);
   });
-  Checkpoint<3> c = readCheckpoint<3>(MPI_COMM_WORLD, path, hashScene(kScene));
+  Checkpoint<3> c = readCheckpoint<3>(MPI_COMM_WORLD, path);
   expectState(c.state);
   const IdBlock block = idBlock(200, 2, worldRank());
   expectParticles<3>(c.particles, block.begin, block.end);
@@ -251,7 +249,7 @@ TEST(Checkpoint, LeftoverTmpFromACrashDoesNotMatter) {
   later.time = 0.75;
   writeDistributed<3>(path, 200, later);
   EXPECT_FALSE(fs::exists(path + ".tmp"));
-  c = readCheckpoint<3>(MPI_COMM_WORLD, path, hashScene(kScene));
+  c = readCheckpoint<3>(MPI_COMM_WORLD, path);
   EXPECT_EQ(c.state.step, 2000);
   EXPECT_EQ(c.state.time, 0.75);
 }

@@ -53,7 +53,7 @@ TEST(OutputBandwidth, DISABLED_Frame3DAndCheckpoint) {
   const double ckw_s = MPI_Wtime() - t0;
 
   t0 = MPI_Wtime();
-  Checkpoint<3> c = readCheckpoint<3>(MPI_COMM_WORLD, ck, "bench");
+  Checkpoint<3> c = readCheckpoint<3>(MPI_COMM_WORLD, ck);
   MPI_Barrier(MPI_COMM_WORLD);
   const double ckr_s = MPI_Wtime() - t0;
   EXPECT_EQ(globalCount(MPI_COMM_WORLD, c.particles), n);
