@@ -86,10 +86,12 @@ void checkScene(const Scene& scene, int rank) {
   if (wall < 120) os << wall << " s";
   else if (wall < 7200) os << wall / 60 << " min";
   else os << wall / 3600 << " h";
-  os << " of wall time, without output (an estimate: the step follows the flow's speed"
-     << (scene.has(Effect::Mechanics) && scene.momentum_integrator == MomentumIntegration::Explicit
-             ? " and the elastic wave speed"
-             : "")
+  const bool explicitMechanics =
+      scene.has(Effect::Mechanics) && scene.momentum_integrator == MomentumIntegration::Explicit;
+  os << " of wall time, without output ("
+     << (!scene.has(Effect::Mechanics) ? "heat alone steps at a fixed step"
+         : explicitMechanics            ? "an estimate: the step follows the flow's speed and the elastic wave speed"
+                                        : "an estimate: the step follows the flow's speed")
      << ")\n";
   std::cout << os.str();
 }

@@ -797,9 +797,13 @@ std::string describe(const Scene& s) {
   if (s.has(Effect::Mechanics))
     o << "  transfer    " << (s.flip_blend > 0 ? "APIC with a FLIP part, flip_blend " + fmt(s.flip_blend) : std::string("APIC"))
       << "\n";
+  const bool mechanics = s.has(Effect::Mechanics);
   o << "  time        end " << fmt(s.end_time) << " s, " << s.frames << " frames (every "
-    << fmt(s.end_time / s.frames) << " s), cfl " << fmt(s.cfl) << ", dt in [" << fmt(s.dt_min)
-    << ", " << fmt(s.dt_max) << "] s\n";
+    << fmt(s.end_time / s.frames) << " s), ";
+  if (mechanics)
+    o << "cfl " << fmt(s.cfl) << ", dt in [" << fmt(s.dt_min) << ", " << fmt(s.dt_max) << "] s\n";
+  else  // heat alone steps at heat.dt, else dt_max
+    o << "dt " << fmt(s.heat.dt > 0 ? s.heat.dt : s.dt_max) << " s\n";
   if (s.momentum_integrator == MomentumIntegration::Implicit)
     o << "  integrator  implicit (backward Euler, Newton on PETSc SNES, options -momentum_), hessian "
       << hessianFormName(s.hessian) << "; dt from the motion only\n";
@@ -808,7 +812,7 @@ std::string describe(const Scene& s) {
     (s.has(static_cast<Effect>(i)) ? on : off).push_back(effectNames()[i]);
   o << "  effects on  " << (on.empty() ? "(none)" : yamlcheck::join(on)) << "\n";
   o << "  effects off " << (off.empty() ? "(none)" : yamlcheck::join(off)) << "\n";
-  o << "  gravity     " << fmt(s.gravity) << " m/s^2\n";
+  if (s.has(Effect::Gravity)) o << "  gravity     " << fmt(s.gravity) << " m/s^2\n";
 
   o << "materials (" << s.materials.size() << ")\n";
   for (std::size_t i = 0; i < s.materials.size(); ++i) {
@@ -861,13 +865,14 @@ std::string describe(const Scene& s) {
   const Names& types = choicesOf("boundaries.*.type");
   for (std::size_t i = 0; i < 2 * D; ++i) {
     const WallSpec& w = s.walls[i];
-    o << "  " << kWallNames[i] << "  " << types.at(static_cast<int>(w.type));
-    if (w.type != WallType::Sticky) o << ", friction " << fmt(w.friction);
+    std::string say;  // what the scene's effects read of the wall
+    if (mechanics) say = types.at(static_cast<int>(w.type)) + (w.type != WallType::Sticky ? ", friction " + fmt(w.friction) : "");
     if (s.has(Effect::Heat))
-      o << (w.temperature   ? ", temperature " + fmt(*w.temperature) + " K"
-            : w.heat_flux ? ", heat flux " + fmt(*w.heat_flux) + " W/m^2"
-                          : ", insulated");
-    o << "\n";
+      say += std::string(mechanics ? ", " : "") +
+             (w.temperature ? "temperature " + fmt(*w.temperature) + " K"
+              : w.heat_flux ? "heat flux " + fmt(*w.heat_flux) + " W/m^2"
+                            : "insulated");
+    o << "  " << kWallNames[i] << "  " << say << "\n";
   }
 
   if (s.has(Effect::Heat)) {

@@ -291,3 +291,21 @@ TEST(SceneDescribe, ShowsResolvedParameters) {
 }
 
 }  // namespace
+
+// describe() says what the scene's effects read: heat alone has no cfl, wall types, friction or
+// gravity, and its step is heat's.
+TEST(SceneValid, DescribeOfHeatAloneShowsNoMechanicsSettings) {
+  const Scene s = parseScene(R"(
+dimension: 2
+domain: {lower: [0, 0], upper: [1, 0.5], dx: 0.02}
+time: {end: 1.0, dt_max: 0.05}
+effects: [heat]
+materials: [{name: rock, density: 2000, specific_heat: 800, conductivity: 400}]
+bodies: [{shape: box, lower: [0.2, 0.1], upper: [0.6, 0.3], material: rock, temperature: 600}]
+boundaries: {y_lower: {temperature: 300}}
+)", "heat.yaml");
+  const std::string d = describe(s);
+  for (const char* word : {"cfl", "friction", "separating", "gravity  "}) EXPECT_EQ(d.find(word), std::string::npos) << word << "\n" << d;
+  EXPECT_NE(d.find("dt 0.05 s"), std::string::npos) << d;
+  EXPECT_NE(d.find("y_lower  temperature 300 K"), std::string::npos) << d;
+}
