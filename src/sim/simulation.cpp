@@ -1,27 +1,15 @@
+// A Simulation: its fields, its set-up and the time step.
 #include "sim/simulation.hpp"
-#include "sim/step_sizes.hpp"
 
 #include "core/error.hpp"
 #include "core/petsc_check.hpp"
-#include "grid/particle_order.hpp"
-#include "io/checkpoint.hpp"
-#include "io/checkpoint_state_checks.hpp"
 #include "io/output.hpp"
 #include "io/output_lock.hpp"
-#include "parallel/metis_partition.hpp"
-#include "parallel/migration.hpp"
 #include "particles/seeding.hpp"
 #include "physics/grid_velocity.hpp"
-#include "physics/thermomechanics.hpp"
-#include "sim/continuation.hpp"
-#include "sim/stop_request.hpp"
-#include "sim/unused_options.hpp"
 
 #include <algorithm>
 #include <cmath>
-#include <iomanip>
-#include <numeric>
-#include <ostream>
 #include <sstream>
 
 namespace caldera {
@@ -100,8 +88,9 @@ Simulation<D>::Simulation(MPI_Comm comm, const Scene& scene, Blank)
       scene_(scene),
       materials_(resolveMaterials(scene_)),  // scene_: Material::spec points into it
       lattice_(toVec<D>(scene.lower), toVec<D>(scene.upper), scene.dx, scene.block_size),
-      partition_(size_),
-      grid_(comm, lattice_) {
+      grid_(comm, lattice_),
+      distribution_(comm, scene_, lattice_, grid_, timers_,
+                    scene.has(Effect::Mechanics) ? std::optional(WallPlanes<D>(scene_)) : std::nullopt) {
   CALDERA_MPI(MPI_Comm_rank(comm, &rank_));
   if (scene.dimension != D) throw InputError(scene.file + ": scene is " + std::to_string(scene.dimension) + "D");
   if (scene.has(Effect::Gravity)) gravity_ = toVec<D>(scene.gravity);
@@ -152,14 +141,19 @@ Simulation<D>::Simulation(MPI_Comm comm, const Scene& scene, const std::string& 
 
 template <int D>
 void Simulation<D>::setUp() {
-  partitionAndDistribute();
-  activateGrid();
+  distribution_.partition(P_);
+  distribution_.activateGrid(P_);
   if (temperature_ >= 0)
     heat_ = std::make_unique<HeatConduction<D>>(comm_, HeatSetup::of(scene_), P_, temperature_, mechanics_ ? mechanics_->F : -1);
 }
 
 template <int D>
 Simulation<D>::~Simulation() = default;
+
+template <int D>
+Vec<D> Simulation<D>::domainUpper() const {
+  return toVec<D>(scene_.upper);
+}
 
 template <int D>
 std::string Simulation<D>::bodyBehindWallPlanes(long count) const {
@@ -184,123 +178,6 @@ std::string Simulation<D>::bodyBehindWallPlanes(long count) const {
      << " node rows of " << scene_.dx << " m); bodies must lie in";
   for (int a = 0; a < D; ++a) os << (a ? " x " : " ") << "[" << planes.lower[a] << ", " << planes.upper[a] << "]";
   return os.str();
-}
-
-template <int D>
-std::vector<int> Simulation<D>::distribute() {
-  auto t = timers_.scope(Stage::Migration);
-  Vec<D>* x = P_.template as<Vec<D>>(P_.x);
-  // Particles stay on the fluid side of the wall planes. One that got so far past a plane that its
-  // stencil left the lattice (width/2 - 1 cells from a face) is counted: the stability suite asserts
-  // that this never happens.
-  const WallPlanes<D> planes(scene_);
-  const double reach = (0.5 * kernelWidth() - 1) * lattice_.dx;
-  const Vec<D> lo = lattice_.lower.array() + reach, hi = toVec<D>(scene_.upper).array() - reach;
-  std::vector<int> destination(P_.size());
-  // Positions change only in G2P and here, so this is where the grid reuse learns whether a
-  // particle left its base block or changed the +1 neighbours its stencil reaches (gridCurrent).
-  const int width = kernelWidth();
-  const int* block = grid_.particleBlock().data();
-  const bool check = !gridStale_ && reach_.size() == P_.size() && grid_.particleBlock().size() == P_.size();
-  bool moved = false;
-  for (std::size_t p = 0; p < P_.size(); ++p) {
-    if ((x[p].array() < lo.array()).any() || (x[p].array() >= hi.array()).any()) ++escaped_;
-    if (mechanics_) planes.hold(x[p]);
-    const IVec<D> base = grid_.baseNode(x[p], width);
-    const BlockKey key = grid_.blockOf(base);
-    destination[p] = partition_.owner(key);
-    if (check && !moved) moved = key != grid_.blockKey(block[p]) || grid_.reachBits(base, width) != reach_[p];
-  }
-  if (moved || !check) gridStale_ = true;
-  const MigrationReport m = migrate(comm_, P_, destination);
-  migrated_ += m.sent;
-  if (m.sent > 0) gridStale_ = true;  // receivers see a changed count in gridCurrent()
-  return m.peers;
-}
-
-template <int D>
-void Simulation<D>::partitionAndDistribute() {
-  // The curve over the blocks the particles are in where they were read or seeded; once each block
-  // is on one rank, the scene's partitioner from the exact counts (as any later rebalance).
-  partition_ = Partition::spaceFillingCurve(comm_, blockWeights());
-  gridStale_ = true;  // new particles (a restore) or a new partition
-  distribute();
-  if (size_ > 1) rebalance();
-}
-
-template <int D>
-std::vector<std::pair<BlockKey, double>> Simulation<D>::blockWeights() const {
-  std::unordered_map<BlockKey, double> weight;
-  const Vec<D>* x = P_.template as<Vec<D>>(P_.x);
-  for (std::size_t p = 0; p < P_.size(); ++p) weight[grid_.blockOf(grid_.baseNode(x[p], kernelWidth()))] += 1;
-  return {weight.begin(), weight.end()};
-}
-
-template <int D>
-RebalanceReport Simulation<D>::rebalance() {
-  const double start = MPI_Wtime();
-  const auto blocks = blockWeights();
-  const int face = std::max(1, grid_.nodesPerBlock() / lattice_.B);
-  RebalanceReport r;
-  r.imbalance_before = partitionQuality<D>(comm_, blocks, partition_, face).imbalance;
-  Partition next = Partition::spaceFillingCurve(comm_, blocks);
-  if (scene_.partitioner == Partitioner::Metis) next.assign(metisOwners<D>(comm_, Partition::gather(comm_, blocks), partition_, face));
-  partition_ = std::move(next);
-  gridStale_ = true;
-  const PartitionQuality q = partitionQuality<D>(comm_, blocks, partition_, face);
-  r.imbalance_after = q.imbalance;
-  r.edge_cut = q.edge_cut;
-  const std::size_t before = migrated_;
-  distribute();
-  const long moved = static_cast<long>(migrated_ - before);
-  long total = 0;
-  CALDERA_MPI(MPI_Allreduce(&moved, &total, 1, MPI_LONG, MPI_SUM, comm_));
-  r.moved = total;
-  r.seconds = MPI_Wtime() - start;
-  ++rebalances_;
-  lastRebalance_ = r;
-  return r;
-}
-
-template <int D>
-void Simulation<D>::maybeRebalance() {
-  constexpr int kCheckEvery = 20;  // steps between checks of the cost
-  if (size_ == 1 || step_ % kCheckEvery != 0) return;
-  // The partition's own cost model (particles and blocks per rank), not measured times: the
-  // decision, and with it the order of every sum, is the same in every run of the scene.
-  double mine = 0, worst = 0, sum = 0;
-  for (const auto& b : blockWeights()) mine += blockCost(b.second);
-  CALDERA_MPI(MPI_Allreduce(&mine, &worst, 1, MPI_DOUBLE, MPI_MAX, comm_));
-  CALDERA_MPI(MPI_Allreduce(&mine, &sum, 1, MPI_DOUBLE, MPI_SUM, comm_));
-  if (sum <= 0 || worst / (sum / size_) <= scene_.rebalance_threshold) return;
-  rebalance();
-}
-
-template <int D>
-void Simulation<D>::sortParticles() {
-  sortCanonically(grid_, P_, kernelWidth());  // P2G sums in this order (grid/particle_order.hpp)
-}
-
-template <int D>
-bool Simulation<D>::gridCurrent() const {
-  // distribute() marks the grid stale when a particle left its block or reach (or changed rank).
-  int same = !gridStale_ && !alwaysRebuild_ && reach_.size() == P_.size();
-  int all = 0;  // ghosts depend on the neighbours' particles: rebuild everywhere or nowhere
-  CALDERA_MPI(MPI_Allreduce(&same, &all, 1, MPI_INT, MPI_LAND, comm_));
-  return all;
-}
-
-template <int D>
-void Simulation<D>::activateGrid() {
-  auto t = timers_.scope(Stage::Activate);
-  if (gridCurrent()) return;
-  sortParticles();
-  const Vec<D>* x = P_.template as<Vec<D>>(P_.x);
-  grid_.activate(x, P_.size(), kernelWidth(), partition_);
-  reach_.resize(P_.size());
-  for (std::size_t p = 0; p < P_.size(); ++p) reach_[p] = grid_.reachBits(grid_.baseNode(x[p], kernelWidth()), kernelWidth());
-  gridStale_ = false;
-  ++gridRebuilds_;
 }
 
 template <int D>
@@ -361,7 +238,7 @@ template <int D>
 double Simulation<D>::step(double dt, bool syncHeat) {
   const double requested = dt;
   if (momentum_) {
-    activateGrid();                     // the blocks the particle stencils touch
+    distribution_.activateGrid(P_);     // the blocks the particle stencils touch
     momentum_->toGrid(P_, dt);          // P2G: mass and momentum
     dt = momentum_->solveGrid(P_, dt);  // the grid velocities at t + dt (walls included)
   }
@@ -375,8 +252,8 @@ double Simulation<D>::step(double dt, bool syncHeat) {
   ++step_;
   particleSteps_ += static_cast<long>(P_.size());
   if (momentum_) {
-    migrationPeers_ = distribute();  // particles that left this rank's blocks
-    maybeRebalance();
+    migrationPeers_ = distribution_.distribute(P_);  // particles that left this rank's blocks
+    distribution_.maybeRebalance(P_, step_);
   }
   return dt;
 }
@@ -404,316 +281,6 @@ bool Simulation<D>::heatDue(double dt, bool sync) {
   if (!mechanics_ || sync) return true;
   if (scene_.heat.dt > 0) return heatLag_ >= (1 - 1e-9) * scene_.heat.dt;
   return heatLagSteps_ >= heatEvery_;
-}
-
-template <int D>
-Totals Simulation<D>::totals() const {
-  const Vec<D>* x = P_.template as<Vec<D>>(P_.x);
-  const Vec<D>* v = P_.template as<Vec<D>>(P_.v);
-  const double* m = P_.data(P_.mass);
-  const double* V0 = P_.data(P_.volume0);
-  const double* material = P_.data(P_.material);
-  // APIC carries angular momentum in C as well: L_p = m (x x v + s eps:C^T), s = D_p / I.
-  const int order = static_cast<int>(scene_.kernel);
-  const double s = order == 2 ? scene_.dx * scene_.dx / 4 : order == 3 ? scene_.dx * scene_.dx / 3 : 0;
-  double local[12] = {0};
-  for (std::size_t p = 0; p < P_.size(); ++p) {
-    Eigen::Vector3d x3 = Eigen::Vector3d::Zero(), v3 = Eigen::Vector3d::Zero();
-    x3.head<D>() = x[p];
-    v3.head<D>() = v[p];
-    Eigen::Vector3d L = m[p] * x3.cross(v3);
-    if (mechanics_) {
-      const Mat<D>& C = P_.template as<Mat<D>>(mechanics_->C)[p];
-      if constexpr (D == 2) {
-        L[2] += m[p] * s * (C(1, 0) - C(0, 1));
-      } else {
-        L[0] += m[p] * s * (C(2, 1) - C(1, 2));
-        L[1] += m[p] * s * (C(0, 2) - C(2, 0));
-        L[2] += m[p] * s * (C(1, 0) - C(0, 1));
-      }
-      local[10] += V0[p] * energyDensity<D>(materials_[static_cast<int>(material[p])].elasticity,
-                                            P_.template as<Mat<D>>(mechanics_->F)[p]);
-    }
-    local[0] += m[p];
-    for (int a = 0; a < 3; ++a) {
-      local[1 + a] += m[p] * v3[a];
-      local[4 + a] += L[a];
-    }
-    if (latentHeat_ >= 0) local[11] += P_.data(latentHeat_)[p];
-    local[7] += 0.5 * m[p] * v[p].squaredNorm();
-    local[8] -= m[p] * gravity_.dot(x[p]);
-    local[9] += 1;
-  }
-  double global[12];
-  CALDERA_MPI(MPI_Allreduce(local, global, 12, MPI_DOUBLE, MPI_SUM, comm_));
-  Totals t;
-  t.mass = global[0];
-  t.momentum = Eigen::Vector3d(global[1], global[2], global[3]);
-  t.angular_momentum = Eigen::Vector3d(global[4], global[5], global[6]);
-  t.kinetic = global[7];
-  t.potential = global[8];
-  t.particles = static_cast<Index>(std::llround(global[9]));
-  t.elastic = global[10];
-  t.latent = global[11];
-  if (heat_) t.thermal = heat_->thermalEnergy() + t.latent;
-  return t;
-}
-
-template <int D>
-void Simulation<D>::writeFrame(int frame) {
-  if (!writer_) return;
-  auto t = timers_.scope(Stage::Output);
-  writer_->write(P_, time_, step_, frame);
-}
-
-template <int D>
-void Simulation<D>::checkpoint(const std::string& path) const {
-  CheckpointState state{time_, step_, lastDt_, frame_, std::nullopt};
-  if (heat_) {
-    state.heat = heat_->history(mechanics_.has_value());  // mechanics moves particles after every solve
-    state.heat->plastic_heat = plasticHeat();
-    state.heat->heat_lag = heatLag_;
-    state.heat->heat_lag_steps = heatLagSteps_;
-  }
-  writeCheckpoint<D>(comm_, path, P_, state, scene_.text);
-}
-
-template <int D>
-void Simulation<D>::restore(const std::string& path) {
-  Checkpoint<D> c = readCheckpoint<D>(comm_, path);
-  const Continuation changes = continuation(path, c.state, scene_);  // the same on every rank
-  const auto& mine = P_.fields();
-  const auto& theirs = c.particles.fields();
-  bool same = mine.size() == theirs.size();
-  for (std::size_t f = 0; same && f < mine.size(); ++f)
-    same = mine[f].name == theirs[f].name && mine[f].components == theirs[f].components;
-  if (!same) throw InputError(path + ": the checkpoint's particle fields do not match this scene's effects");
-  checkRestoredState<D>(comm_, path, c.particles, lattice_.lower, toVec<D>(scene_.upper),
-                        static_cast<int>(materials_.size()));
-  if (temperature_ >= 0 && !c.state.heat) throw InputError(path + ": the checkpoint holds no heat state (group /heat)");
-  checkCheckpointState(path, c.state, scene_);
-  P_ = std::move(c.particles);
-  time_ = c.state.time;
-  step_ = c.state.step;
-  lastDt_ = c.state.dt;
-  frame_ = c.state.frame;
-  restartNote_ = changes.describe();
-  setUp();  // stress and wave speed are part of the state: nothing is recomputed
-  if (heat_) {
-    heat_->restoreHistory(*c.state.heat);
-    if (response_) response_->restorePlasticHeat(c.state.heat->plastic_heat);
-    heatLag_ = c.state.heat->heat_lag;
-    heatLagSteps_ = static_cast<long>(c.state.heat->heat_lag_steps);
-  }
-}
-
-template <int D>
-bool Simulation<D>::run(std::ostream& out) {
-  const double frameTime = scene_.end_time / scene_.frames;
-  const double start = MPI_Wtime();
-  auto say = [&](const std::string& s) {
-    if (rank_ == 0) out << s << std::flush;
-  };
-  const Totals initial = totals();
-  {
-    std::ostringstream os;
-    const Totals& t = initial;
-    os << "caldera: " << D << "D, " << t.particles << " particles on " << size_ << " rank(s), effects:";
-    for (Effect e : scene_.effects) os << ' ' << effectName(e);
-    if (step_ > 0) os << "; restarted at t = " << time_ << ", step " << step_;
-    os << "\n";
-    if (!restartNote_.empty()) os << "restart: " << restartNote_ << "\n";
-    say(os.str());
-  }
-  // The output directory is created only after the options are checked: a run refused during
-  // set-up (a bad option, a missing checkpoint) leaves nothing behind.
-  checkOptionsBeforeSteps();
-  if (!lock_ && (scene_.write_output || scene_.checkpoint_every_frames > 0))
-    lock_ = std::make_unique<OutputLock>(comm_, scene_.output_directory, out);
-  if (scene_.write_output) writer_ = std::make_unique<FrameWriter<D>>(comm_, scene_.output_directory);
-  if (step_ == 0) writeFrame(0);
-  const int firstFrame = frame_ + 1;
-  const double startTime = time_;
-  const long startStep = step_;
-  runStartStep_ = step_;
-  double lastLine = MPI_Wtime();  // rank 0's clock: the progress line is rank 0's alone
-  StepSizes runSteps(false);  // this run's steps, for the summary
-  bool solveOptionsChecked = false;  // options read only during a solve are checked after the first one
-  for (int frame = firstFrame; frame <= scene_.frames; ++frame) {
-    const double target = frame * frameTime;
-    const long firstStep = step_;
-    const long heatIterationsBefore = heatIterations_, heatSolvesBefore = heatSolves_;
-    const NewtonReport newtonBefore = newton() ? *newton() : NewtonReport{};
-    StepSizes frameSteps(true);
-    while (time_ < target - 1e-12 * frameTime) {
-      // Take the rest of the frame when it is within 0.1 % of a stable step (no sliver steps).
-      const double stable = stableTimeStep(), rest = target - time_;
-      const double dt = rest <= 1.001 * stable ? rest : stable;
-      if (dt < scene_.dt_min && target - time_ > scene_.dt_min)
-        throw NumericalError("step " + std::to_string(step_) + ", t = " + std::to_string(time_) + ": dt = " +
-                             std::to_string(dt) + " fell below time.dt_min");
-      const double taken = step(dt, dt == rest);  // heat catches up at the end of a frame
-      frameSteps.add(taken, taken == rest && taken < stable);
-      runSteps.add(taken, taken == rest && taken < stable);
-      if (!solveOptionsChecked && firstSolvesDone()) {
-        refuseUnusedOptions(true);
-        solveOptionsChecked = true;
-      }
-      lastDt_ = taken;
-      if (progressSeconds_ > 0 && rank_ == 0 && MPI_Wtime() - lastLine >= progressSeconds_) {
-        // Inside a long frame: where the run is, from rank 0 alone (no collective).
-        const double wall = MPI_Wtime() - start, done = (time_ - startTime) / (scene_.end_time - startTime);
-        std::ostringstream os;
-        os << std::setprecision(4) << "  ... t " << time_ << " (frame " << frame << "/" << scene_.frames << ", "
-           << std::setprecision(3) << 100 * (time_ - (frame - 1) * frameTime) / frameTime << "%)  dt "
-           << std::setprecision(4) << taken << "  steps " << step_ - firstStep << "  wall " << wall << " s  eta "
-           << (done > 0 ? wall / done - wall : 0.0) << " s\n";
-        out << os.str() << std::flush;
-        lastLine = MPI_Wtime();
-      }
-      int stop = stopRequested() ? 1 : 0, anyStop = 0;
-      CALDERA_MPI(MPI_Allreduce(&stop, &anyStop, 1, MPI_INT, MPI_MAX, comm_));
-      if (anyStop) {
-        checkpoint(checkpointPath());
-        say("stopped by a signal at t = " + std::to_string(time_) + ", step " + std::to_string(step_) +
-            "; checkpoint written to " + checkpointPath() + "\ncontinue with: caldera restart " + scene_.file +
-            "\n");
-        return false;
-      }
-    }
-    frame_ = frame;
-    writeFrame(frame);
-    if (scene_.checkpoint_every_frames > 0 && frame % scene_.checkpoint_every_frames == 0) {
-      auto t = timers_.scope(Stage::Output);
-      checkpoint(checkpointPath());
-    }
-    const double wall = MPI_Wtime() - start;
-    lastLine = MPI_Wtime();
-    std::ostringstream os;
-    os << std::setprecision(4) << "frame " << frame << "/" << scene_.frames << "  t " << time_ << "  dt "
-       << frameSteps.median() << " (min " << frameSteps.smallest() << ")"
-       << "  steps " << step_ - firstStep << "  particles " << totals().particles;
-    if (heat_) os << "  heat solves " << heatSolves_ - heatSolvesBefore << "  ksp its " << heatIterations_ - heatIterationsBefore;
-    if (newton())
-      os << "  newton " << newton()->newton - newtonBefore.newton << "  krylov " << newton()->krylov - newtonBefore.krylov
-         << (newton()->retries > newtonBefore.retries ? "  retries " + std::to_string(newton()->retries - newtonBefore.retries) : "");
-    if (response_ && response_->sand()) os << "  projected " << plasticity().projected;
-    const int done = frame - firstFrame + 1;
-    os << "  wall " << wall << " s  eta " << wall / done * (scene_.frames - frame) << " s\n";
-    say(os.str());
-  }
-  if (!solveOptionsChecked) refuseUnusedOptions(true);  // no solve ran (a free fall needs no Newton step)
-  say(summary());
-  {
-    std::ostringstream os;
-    os << std::setprecision(4) << "energy (" << (D == 2 ? "J/m" : "J") << "): " << energyLine(initial) << " at t = "
-       << startTime << " s; " << energyLine(totals()) << " at t = " << time_ << " s";
-    if (response_ && scene_.has(Effect::PlasticHeating)) os << "; plastic heat " << plasticHeat() << " so far";
-    os << "\n";
-    os << std::setprecision(4) << "wall time " << MPI_Wtime() - start << " s (this run, after set-up); "
-       << step_ - startStep << " steps over " << time_ - startTime << " s: dt min " << runSteps.smallest()
-       << ", mean " << (step_ > startStep ? (time_ - startTime) / (step_ - startStep) : 0.0) << ", max "
-       << runSteps.largest() << " s (min and max without the steps that only close a frame)\n";
-    say(os.str());
-  }
-  return true;
-}
-
-template <int D>
-std::string Simulation<D>::energyLine(const Totals& t) const {
-  std::ostringstream os;
-  os << std::setprecision(4) << "kinetic " << t.kinetic;
-  if (mechanics_) os << ", elastic " << t.elastic;
-  if (scene_.has(Effect::Gravity)) os << ", potential " << t.potential;
-  if (heat_) os << ", thermal " << t.thermal;
-  return os.str();
-}
-
-template <int D>
-void Simulation<D>::checkOptionsBeforeSteps() {
-  // The heat solver is built once (operator and preconditioner) so that every option it will read
-  // has been read; an option of Caldera's that nothing read is then an error.
-  if (heat_ && heat_->operatorMatrix(grid_, 1, 1, scene_.dt_max))
-    CALDERA_PETSC_AS(NumericalError, KSPSetUp(heat_->solver()));
-  refuseUnusedOptions(false, heat_ ? heat_->solver() : nullptr);
-}
-
-template <int D>
-bool Simulation<D>::firstSolvesDone() const {
-  return (!heat_ || heatSolves_ > 0) && (!newton() || newton()->krylov > 0);
-}
-
-template <int D>
-RunEstimate Simulation<D>::rehearse(double seconds) {
-  checkOptionsBeforeSteps();
-  RunEstimate e;
-  const double frameTime = scene_.end_time / scene_.frames;
-  e.first_dt = std::min(stableTimeStep(), frameTime);
-  e.steps = static_cast<long>(scene_.frames * std::ceil(frameTime / e.first_dt * (1 - 1e-9)));
-  // The first step pays one-time costs (the first preconditioner, first-touch pages): the rate is
-  // measured on the steps after it. Heat solves every few steps: enough steps to include one.
-  const int wanted = std::max(5, heatEvery_ + 2);
-  const long before = step_;
-  double start = MPI_Wtime(), measuredFrom = start;
-  int more = 1;
-  while (more) {
-    step(std::min(stableTimeStep(), frameTime));
-    if (step_ - before == 1) measuredFrom = MPI_Wtime();
-    // Rank 0's clock decides, so that every rank stops after the same step.
-    more = step_ - before < wanted && MPI_Wtime() - start < seconds && time_ < scene_.end_time;
-    CALDERA_MPI(MPI_Bcast(&more, 1, MPI_INT, 0, comm_));
-  }
-  // As run() after its first solves; a solver that has not solved yet gets the scratch solve.
-  refuseUnusedOptions(firstSolvesDone() || !heat_ || heatSolves_ > 0, heat_ ? heat_->solver() : nullptr);
-  e.measured = static_cast<int>(step_ - before);
-  double perStep = e.measured > 1 ? (MPI_Wtime() - measuredFrom) / (e.measured - 1) : MPI_Wtime() - start;
-  CALDERA_MPI(MPI_Bcast(&perStep, 1, MPI_DOUBLE, 0, comm_));
-  e.seconds_per_step = perStep;
-  return e;
-}
-
-template <int D>
-std::string Simulation<D>::summary() const {
-  double local[static_cast<int>(Stage::Count)], worst[static_cast<int>(Stage::Count)];
-  for (int s = 0; s < static_cast<int>(Stage::Count); ++s) local[s] = timers_.seconds(static_cast<Stage>(s));
-  CALDERA_MPI(MPI_Allreduce(local, worst, static_cast<int>(Stage::Count), MPI_DOUBLE, MPI_MAX, comm_));
-  long ps = particleSteps_, totalPs = 0;
-  CALDERA_MPI(MPI_Allreduce(&ps, &totalPs, 1, MPI_LONG, MPI_SUM, comm_));
-  double total = 0;
-  for (double s : worst) total += s;
-  std::ostringstream os;
-  os << "\nstage        seconds   share  (max over ranks)\n";
-  for (int s = 0; s < static_cast<int>(Stage::Count); ++s)
-    os << std::left << std::setw(12) << stageName(static_cast<Stage>(s)) << std::right << std::fixed
-       << std::setprecision(3) << std::setw(8) << worst[s] << std::setw(7) << std::setprecision(1)
-       << (total > 0 ? 100 * worst[s] / total : 0) << "%"
-       << (timers_.timedIn(static_cast<Stage>(s)) != static_cast<Stage>(s)
-               ? std::string("  (in ") + stageName(timers_.timedIn(static_cast<Stage>(s))) + ")"
-               : std::string())
-       << "\n";
-  const double stepSeconds = total - worst[static_cast<int>(Stage::Output)];
-  // This run's counts (its timers and particle-steps start at its set-up), and a restart's total.
-  os << std::defaultfloat << std::setprecision(4) << "steps " << step_ - runStartStep_ << ", particle-steps " << totalPs
-     << ", particle-steps/s " << (stepSeconds > 0 ? totalPs / stepSeconds : 0) << " (" << size_ << " rank(s))";
-  if (runStartStep_ > 0) os << "; this run, restarted at step " << runStartStep_ << " (" << step_ << " since t = 0)";
-  os << "\n";
-  if (heat_) {
-    os << "heat: " << heatSolves_ << " solves";
-    if (mechanics_)
-      os << " (" << (scene_.heat.dt > 0 ? "heat.dt " + std::to_string(scene_.heat.dt) + " s"
-                                        : "every " + std::to_string(heatEvery_) + " mechanics steps")
-         << ")";
-    os << ", operator " << heat_->operatorSummary() << "\n";
-  }
-  if (const NewtonReport* n = newton()) {
-    const double solves = std::max<long>(n->solves, 1);
-    os << "implicit: " << n->solves << " solves (" << hessianFormName(scene_.hessian) << " Hessian), Newton "
-       << n->newton << " (" << n->newton / solves << " per step), Krylov " << n->krylov << " (" << n->krylov / solves
-       << " per step), " << n->retries << " retries; Hessian " << worst[static_cast<int>(Stage::Hessian)]
-       << " s, preconditioner " << worst[static_cast<int>(Stage::Preconditioner)] << " s\n";
-  }
-  if (writer_) os << "output: " << writer_->xdmfPath() << " (open in ParaView)\n";
-  return os.str();
 }
 
 template class Simulation<2>;

@@ -9,6 +9,7 @@
 #include "material/materials.hpp"
 #include "mechanics/backward_euler.hpp"
 #include "mechanics/momentum_integrator.hpp"
+#include "grid/particle_distribution.hpp"
 #include "core/stage_timers.hpp"
 
 #include <iosfwd>
@@ -33,14 +34,6 @@ struct Totals {
   double total_energy() const { return kinetic + potential + elastic + thermal; }
 };
 
-
-// What a repartition did (global values).
-struct RebalanceReport {
-  double imbalance_before = 1, imbalance_after = 1;  // max/mean rank cost (blockCost: particles + blocks)
-  double edge_cut = 0;                               // halo nodes cut by the new partition
-  Index moved = 0;                                   // particles that changed rank
-  double seconds = 0;                                // partition + migration
-};
 
 // What a scene's particles cost: their exact count and the doubles each carries over the fields
 // the Simulation registers for the scene's effects, found without seeding or PETSc objects (caldera
@@ -114,9 +107,9 @@ class Simulation {
   std::string checkpointPath() const { return caldera::checkpointPath(scene_); }
 
   // Repartitions the active blocks with the scene's partitioner and migrates the particles. Collective.
-  RebalanceReport rebalance();
-  const RebalanceReport& lastRebalance() const { return lastRebalance_; }
-  int rebalances() const { return rebalances_; }
+  RebalanceReport rebalance() { return distribution_.rebalance(P_); }
+  const RebalanceReport& lastRebalance() const { return distribution_.lastRebalance(); }
+  int rebalances() const { return distribution_.rebalances(); }
 
   Totals totals() const;
   double time() const { return time_; }
@@ -140,19 +133,19 @@ class Simulation {
   // Heat added by plastic heating so far (J, all ranks).
   double plasticHeat() const { return response_ ? response_->plasticHeat() : 0.0; }
   bool hasHeat() const { return static_cast<bool>(heat_); }
-  std::size_t particlesMigrated() const { return migrated_; }
+  std::size_t particlesMigrated() const { return distribution_.migrated(); }
   // Ranks this rank sent particles to or received particles from in the last step's migration (not
   // counting a rebalance, which may move blocks anywhere).
   const std::vector<int>& migrationPeers() const { return migrationPeers_; }
-  const Partition& partition() const { return partition_; }
+  const Partition& partition() const { return distribution_.blocks(); }
   // Particles that got so far past a wall plane that their stencil left the lattice (local count).
-  std::size_t particlesEscaped() const { return escaped_; }
+  std::size_t particlesEscaped() const { return distribution_.escaped(); }
   // Grid rebuilds (activation + sort) so far. The grid is rebuilt only when a particle changed its
   // base block or the +1 neighbours its stencil reaches, or particles changed rank; otherwise the
   // rebuild would give the same grid and order. rebuildGridEveryStep(true) turns the reuse off
   // (the test that reuse is exact compares the two).
-  long gridRebuilds() const { return gridRebuilds_; }
-  void rebuildGridEveryStep(bool always) { alwaysRebuild_ = always; }
+  long gridRebuilds() const { return distribution_.gridRebuilds(); }
+  void rebuildGridEveryStep(bool always) { distribution_.rebuildGridEveryStep(always); }
   // The stage summary table (rank 0 prints it).
   std::string summary() const;
   // run() prints a progress line whenever this much wall time passed inside a frame (0: never).
@@ -164,14 +157,8 @@ class Simulation {
   Simulation(MPI_Comm comm, const Scene& scene, Blank);  // fields registered, no particles yet
   void setUp();               // partition, grid and heat solver for the particles held
   int kernelWidth() const { return static_cast<int>(scene_.kernel) + 1; }
+  Vec<D> domainUpper() const;  // the scene's upper corner (the lattice's may lie beyond it)
   std::string bodyBehindWallPlanes(long count) const;  // the input error for bodies in a wall layer
-  std::vector<int> distribute();  // migrate every particle to the owner of its base block; the peers
-  void partitionAndDistribute();  // the first partition of particles that are anywhere
-  std::vector<std::pair<BlockKey, double>> blockWeights() const;  // this rank's blocks, particle counts
-  void maybeRebalance();          // repartition when the cost model is too uneven
-  void activateGrid();
-  bool gridCurrent() const;  // would activateGrid() rebuild the same grid (distribute() checks)? Collective.
-  void sortParticles();
   void solveHeat(bool moving);
   bool heatDue(double dt, bool sync);  // adds dt to heat's lag; true when heat solves this step
   void writeFrame(int frame);
@@ -184,11 +171,11 @@ class Simulation {
   Scene scene_;
   std::vector<Material> materials_;
   BlockLattice<D> lattice_;
-  Partition partition_;
   BlockGrid<D> grid_;
   Particles<D> P_;
   Vec<D> gravity_ = Vec<D>::Zero();  // the potential energy in totals()
   StageTimers timers_;
+  ParticleDistribution<D> distribution_;  // the partition, migration and grid reuse
 
   // mechanics (present only with the mechanics effect)
   std::optional<MomentumFields<D>> mechanics_;
@@ -214,15 +201,7 @@ class Simulation {
   int frame_ = 0;         // last completed frame
   std::string restartNote_;  // what changed in the scene since the checkpoint (restore)
   double lastDt_ = 0;
-  std::size_t migrated_ = 0, escaped_ = 0;
   std::vector<int> migrationPeers_;
-  // Grid reuse: each particle's reach bits at the last rebuild (its block is grid_.particleBlock()),
-  // and whether particles or the partition changed since.
-  std::vector<unsigned char> reach_;
-  bool gridStale_ = true, alwaysRebuild_ = false;
-  long gridRebuilds_ = 0;
-  RebalanceReport lastRebalance_;
-  int rebalances_ = 0;
   long particleSteps_ = 0;  // local particles summed over steps
   long runStartStep_ = 0;   // the step this run (or restart) started from
   double progressSeconds_ = kProgressSeconds;
