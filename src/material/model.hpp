@@ -2,7 +2,7 @@
 #pragma once
 #include <string>
 
-#include "scene/scene.hpp"  // Model and its names
+#include "scene/scene.hpp"  // Model, its names and parseHenckyModel
 
 namespace caldera {
 
@@ -13,12 +13,6 @@ struct Elasticity {
 
 // a = argmin_a ∫_{1/4}^{1} (a (x - 1)^4 - log^2 x)^2 dx, the notes' value (spec §2.1).
 inline constexpr double kQuarticA = 6.254421582537118;
-
-// A Hencky model (the ones with a return mapping) by its name in modelNames() (command line, batch
-// input); throws InputError naming the allowed values.
-Model parseHenckyModel(const std::string& name);
-// Their names from modelNames(), joined by `separator` (usage, messages).
-std::string henckyModelNames(const std::string& separator);
 
 // Throws InputError unless mu > 0 and lambda >= 0 are finite (what: where the values came from).
 void validate(const Elasticity& e, const std::string& what = "elasticity");

@@ -6,12 +6,14 @@
 #include "core/types.hpp"
 
 #include <Eigen/StdVector>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
 namespace caldera {
 
 enum class FieldKind { Real, Integer };  // Integer fields hold exact integers (ids, material index)
+inline const char* kindName(FieldKind k) { return k == FieldKind::Integer ? "integer" : "real"; }
 
 struct Field {
   std::string name;
@@ -39,9 +41,17 @@ class Particles {
     v = add("velocity", D, FieldKind::Real, "m/s");
   }
 
-  // Adds a field (zero-initialised for the existing particles); returns its handle.
+  // Adds a field (zero-initialised for the existing particles); returns its handle. A name already
+  // held is the same field only with the same components and kind: two effects that meant different
+  // things by one name are a bug, and throw std::logic_error.
   FieldId add(const std::string& name, int components, FieldKind kind, const std::string& unit) {
-    if (find(name) >= 0) return find(name);
+    if (const FieldId f = find(name); f >= 0) {
+      if (fields_[f].components != components || fields_[f].kind != kind)
+        throw std::logic_error("particle field " + name + " added with " + std::to_string(components) + " " +
+                               kindName(kind) + " component(s), but it holds " +
+                               std::to_string(fields_[f].components) + " " + kindName(fields_[f].kind));
+      return f;
+    }
     fields_.push_back({name, components, kind, unit, {}});
     fields_.back().values.assign(size_ * components, 0.0);
     return static_cast<FieldId>(fields_.size() - 1);

@@ -10,7 +10,6 @@
 #include <sstream>
 
 #include "core/error.hpp"
-#include "material/model.hpp"
 #include "scene/grid_limits.hpp"
 #include "scene/particle_file.hpp"
 #include "scene/yaml_check.hpp"
@@ -184,10 +183,10 @@ class SceneReader {
     readEffects();
     readDomain();
     s_.kernel = static_cast<KernelOrder>(
-        1 + indexIn(choicesOf("kernel"), root_["kernel"].choice("quadratic", choicesOf("kernel"))));
+        1 + indexIn(choicesOf("kernel"), root_["kernel"].choice(choicesOf("kernel").at(static_cast<int>(s_.kernel) - 1), choicesOf("kernel"))));
     checkGridLimits();
     requireEffect(root_["flip_blend"], Effect::Mechanics);
-    s_.flip_blend = root_["flip_blend"].number(0, interval(0, 1, false, false));
+    s_.flip_blend = root_["flip_blend"].number(s_.flip_blend, interval(0, 1, false, false));
     readTime();
     readGravity();
     readMaterials();
@@ -249,7 +248,7 @@ class SceneReader {
     s_.lower = box.lower;
     s_.upper = box.upper;
     s_.dx = d["dx"].number(positive());
-    s_.block_size = d["block_size"].integer(4, interval(1, 64, false, false));
+    s_.block_size = d["block_size"].integer(s_.block_size, interval(1, 64, false, false));
     // A whole number of cells per axis, so the grid has no ambiguous last cell.
     for (std::size_t a = 0; a < dim(); ++a) {
       const double cells = (s_.upper[a] - s_.lower[a]) / s_.dx;
@@ -274,10 +273,10 @@ class SceneReader {
     const Field t = root_["time"];
     t.keys(keysOf("time"));
     s_.end_time = t["end"].number(positive());
-    s_.frames = t["frames"].integer(1, atLeast(1));
-    s_.cfl = t["cfl"].number(0.4, interval(0, 1, true, false));
-    s_.dt_max = t["dt_max"].number(1e-3, positive());
-    s_.dt_min = t["dt_min"].number(1e-12, positive());
+    s_.frames = t["frames"].integer(s_.frames, atLeast(1));
+    s_.cfl = t["cfl"].number(s_.cfl, interval(0, 1, true, false));
+    s_.dt_max = t["dt_max"].number(s_.dt_max, positive());
+    s_.dt_min = t["dt_min"].number(s_.dt_min, positive());
     if (s_.dt_min > s_.dt_max)
       t["dt_min"].fail("must not exceed dt_max (" + fmt(s_.dt_max) + "), got " + fmt(s_.dt_min));
     const Field integrator = t["integrator"], hessian = t["hessian"];
@@ -517,7 +516,7 @@ class SceneReader {
           f["temperature"].fail("missing; required: a number >= 0, or a temperature column in the particle file");
         b.temperature = f["temperature"].number(atLeast(0));
       } else
-        b.temperature = f["temperature"].number(0, atLeast(0));
+        b.temperature = f["temperature"].number(b.temperature, atLeast(0));
       readLattice(f, b);
       s_.bodies.push_back(b);
     }
@@ -604,7 +603,7 @@ class SceneReader {
       b["default"]["friction"].fail("no wall takes this friction: every wall is sticky or gives its own; remove it");
     // Default: the kernel's support (2, 3, 4 nodes), so a particle up to a kernel radius past the wall
     // plane still has its stencil inside the lattice.
-    s_.boundary_cells = b["cells"].integer(static_cast<int>(s_.kernel) + 1, interval(1, 64, false, false));
+    s_.boundary_cells = b["cells"].integer(kernelSupport(s_.kernel), interval(1, 64, false, false));
   }
 
   void readHeat() {
@@ -623,7 +622,7 @@ class SceneReader {
                                "c changes with temperature; use backward_euler or crank_nicolson");
     // The heat stencil must lie inside the grid's (activated for `kernel`): order <= kernel's.
     heat.kernel = static_cast<KernelOrder>(
-        1 + indexIn(choicesOf("heat.kernel"), h["kernel"].choice("linear", choicesOf("heat.kernel"))));
+        1 + indexIn(choicesOf("heat.kernel"), h["kernel"].choice(choicesOf("heat.kernel").at(static_cast<int>(heat.kernel) - 1), choicesOf("heat.kernel"))));
     if (heat.kernel > s_.kernel)
       h["kernel"].fail("must not be wider than kernel (" + choicesOf("kernel").at(static_cast<int>(s_.kernel) - 1) +
                        "): the grid is activated for that kernel's stencil");
@@ -634,7 +633,7 @@ class SceneReader {
         heatOperatorNames(), h["operator"].choice(heatOperatorName(heat.operator_type), heatOperatorNames()));
     heat.dt = h["dt"].number(heat.dt, atLeast(0));
     const Field every = h["every"];
-    heat.every = every.integer(0, atLeast(1));
+    heat.every = every.integer(heat.every, atLeast(1));  // 0 (the default): not given
     if (every.present() && h["dt"].present()) every.fail("give heat.every or heat.dt, not both");
     if (every.present() && !s_.has(Effect::Mechanics))
       every.fail("heat.every needs the mechanics effect; a heat-only scene steps with heat.dt");
@@ -656,13 +655,13 @@ class SceneReader {
     s_.output_directory = o["directory"].text(s_.output_directory);
     s_.write_output = o["write"].flag(s_.write_output);
     s_.checkpoint_every_frames =
-        o["checkpoint_every_frames"].integer(0, atLeast(0));
+        o["checkpoint_every_frames"].integer(s_.checkpoint_every_frames, atLeast(0));
     const Field p = root_["parallel"];
     p.keys(keysOf("parallel"));
     s_.partitioner = parsed<Partitioner>(
         partitionerNames(), p["partitioner"].choice(partitionerName(s_.partitioner), partitionerNames()));
     s_.rebalance_threshold = p["rebalance_threshold"].number(s_.rebalance_threshold, atLeast(1));
-    s_.seed = static_cast<unsigned>(root_["seed"].integer(1, atLeast(0)));
+    s_.seed = static_cast<unsigned>(root_["seed"].integer(static_cast<int>(s_.seed), atLeast(0)));
   }
 
   const Field root_;
@@ -686,6 +685,20 @@ const std::vector<std::string>& modelNames() {
   return names;
 }
 const char* modelName(Model m) { return nameIn(modelNames(), m); }
+
+Model parseHenckyModel(const std::string& name) {
+  const auto& names = modelNames();
+  for (std::size_t i = 0; i < names.size(); ++i)
+    if (name == names[i] && isHencky(static_cast<Model>(i))) return static_cast<Model>(i);
+  throw InputError("unknown plastic model '" + name + "' (allowed: " + henckyModelNames(", ") + ")");
+}
+
+std::string henckyModelNames(const std::string& separator) {
+  std::string s;
+  for (std::size_t i = 0; i < modelNames().size(); ++i)
+    if (isHencky(static_cast<Model>(i))) s += (s.empty() ? "" : separator) + modelNames()[i];
+  return s;
+}
 
 const std::vector<std::string>& frictionLawNames() {
   static const std::vector<std::string> names = {"constant", "mu_of_I"};

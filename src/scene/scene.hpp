@@ -26,6 +26,7 @@ const char* effectName(Effect e);
 const std::vector<std::string>& effectNames();  // allowed values, in the order above
 
 enum class KernelOrder { Linear = 1, Quadratic = 2, Cubic = 3 };
+constexpr int kernelSupport(KernelOrder k) { return static_cast<int>(k) + 1; }  // nodes per axis
 
 // The other choices a scene makes. Each enum has one table of the names scenes use, in enum order;
 // the schema's allowed values, describe() and the messages all read it.
@@ -36,6 +37,11 @@ const char* modelName(Model m);
 inline bool isHencky(Model m) {
   return m == Model::StvkHencky || m == Model::Quartic || m == Model::UnilateralQuartic;
 }
+// A Hencky model (the ones with a return mapping) by its name in modelNames() (command line, batch
+// input); throws InputError naming the allowed values.
+Model parseHenckyModel(const std::string& name);
+// Their names from modelNames(), joined by `separator` (usage, messages).
+std::string henckyModelNames(const std::string& separator);
 // How a friction angle φ becomes the Drucker–Prager α (docs/sand.md, "friction match"):
 // plane_strain and compression in 2D, compression, extension and inscribed in 3D.
 enum class FrictionMatch { PlaneStrain, Compression, Extension, Inscribed };
@@ -169,8 +175,9 @@ struct Scene {
   std::vector<MaterialSpec> materials;
   std::vector<BodySpec> bodies;
   std::array<WallSpec, 6> walls;  // x_lower, x_upper, y_lower, y_upper, z_lower, z_upper
-  int boundary_cells = 3;         // wall layer: node rows at a face that get the wall condition; the
-                                  // wall plane runs through the innermost (default: the kernel's support)
+  // The wall layer: node rows at a face that get the wall condition; the wall plane runs through the
+  // innermost. Default: the kernel's support (parsing sets it from the scene's kernel).
+  int boundary_cells = kernelSupport(KernelOrder::Quadratic);
   HeatSpec heat;
   // output
   std::string output_directory = "output";
