@@ -15,7 +15,6 @@ BlockGrid<D>::BlockGrid(MPI_Comm comm, const BlockLattice<D>& lattice)
 
 template <int D>
 BlockGrid<D>::~BlockGrid() {
-  if (halo_) PetscSFDestroy(&halo_);
   for (auto& t : units_)
     if (t != MPI_DATATYPE_NULL) MPI_Type_free(&t);
 }
@@ -106,8 +105,7 @@ void BlockGrid<D>::activate(const Vec<D>* x, std::size_t count, int width, const
   for (const auto& r : requested)
     if (!requests.count(r.first)) haloRanks_.push_back(r.first);
   std::sort(haloRanks_.begin(), haloRanks_.end());
-  if (halo_) CALDERA_PETSC(PetscSFDestroy(&halo_));
-  CALDERA_PETSC(PetscSFCreate(comm_, &halo_));
+  CALDERA_PETSC(PetscSFCreate(comm_, halo_.out()));  // destroys the previous grid's
   CALDERA_PETSC(PetscSFSetGraph(halo_, static_cast<PetscInt>(ownedNodes()), static_cast<PetscInt>(leaves.size()),
                                 leaves.data(), PETSC_COPY_VALUES, roots.data(), PETSC_COPY_VALUES));
   CALDERA_PETSC(PetscSFSetUp(halo_));

@@ -4,6 +4,7 @@
 // nodes (roots): P2G results are summed onto owners, grid results copied back to ghosts.
 #pragma once
 #include "core/block_lattice.hpp"
+#include "core/petsc_handle.hpp"
 #include "parallel/partition.hpp"
 
 #include <petscsf.h>
@@ -86,7 +87,7 @@ class BlockGrid {
   std::unordered_map<BlockKey, int> local_;
   std::vector<int> neighbours_;  // kNeighbours per local block, -1 where not active
   std::vector<int> particleBlock_;
-  PetscSF halo_ = nullptr;
+  SfHandle halo_;
   std::vector<int> haloRanks_;
   mutable std::vector<MPI_Datatype> units_;  // contiguous types by component count
 };

@@ -5,6 +5,7 @@
 #pragma once
 #include "core/error.hpp"
 #include "core/petsc_check.hpp"
+#include "core/petsc_handle.hpp"
 #include "heat/heat_geometry.hpp"
 #include "heat/heat_operator.hpp"
 #include "heat/ksp_tolerances.hpp"
@@ -28,14 +29,15 @@ inline double wallSeconds() {
 template <int D>
 class HeatSolver {
  public:
-  ::Mat A = nullptr;
-  ::Vec x = nullptr, b = nullptr;  // solution (first guess in) and right-hand side
-  KSP ksp = nullptr;
+  // Owned: a constructor that throws after KSPCreate (a refused -heat_ option) leaks nothing.
+  MatHandle A;
+  VecHandle x, b;  // solution (first guess in) and right-hand side
+  KspHandle ksp;
   double coefM = -1, coefH = -1, matDt = -1;  // what A currently holds: coefM M/dt + coefH H
 
   // order: heat's B-spline order (the shell's particle pass).
   HeatSolver(MPI_Comm c, int kernelOrder) : comm(c), order(kernelOrder) {
-    CALDERA_PETSC(KSPCreate(comm, &ksp));
+    CALDERA_PETSC(KSPCreate(comm, ksp.out()));
     CALDERA_PETSC(KSPSetOptionsPrefix(ksp, "heat_"));
     CALDERA_PETSC(KSPSetType(ksp, KSPCG));
     PC pc;
@@ -54,12 +56,6 @@ class HeatSolver {
     CALDERA_PETSC(KSPGetTolerances(ksp, nullptr, nullptr, nullptr, &maxit));
     history.assign(std::min<PetscInt>(maxit, 100000) + 1, 0);
     CALDERA_PETSC(KSPSetResidualHistory(ksp, history.data(), static_cast<PetscInt>(history.size()), PETSC_TRUE));
-  }
-  ~HeatSolver() {
-    if (A) MatDestroy(&A);
-    if (x) VecDestroy(&x);
-    if (b) VecDestroy(&b);
-    if (ksp) KSPDestroy(&ksp);
   }
   HeatSolver(const HeatSolver&) = delete;
   HeatSolver& operator=(const HeatSolver&) = delete;
@@ -85,7 +81,7 @@ class HeatSolver {
     CALDERA_MPI(MPI_Allreduce(MPI_IN_PLACE, &changed, 1, MPI_INT, MPI_MAX, comm));
     if (changed) {
       resetSolver();
-      CALDERA_PETSC(MatCreate(comm, &A));
+      CALDERA_PETSC(MatCreate(comm, A.out()));
       CALDERA_PETSC(MatSetSizes(A, nLocal, nLocal, nGlobal, nGlobal));
       CALDERA_PETSC(MatSetType(A, MATAIJ));
       CALDERA_PETSC(MatSetOptionsPrefix(A, "heat_"));
@@ -97,7 +93,7 @@ class HeatSolver {
       CALDERA_PETSC(MatSetPreallocationCOO(A, static_cast<PetscCount>(ci.size()), ci.data(), cj.data()));
       CALDERA_PETSC(MatSetOption(A, MAT_SYMMETRIC, PETSC_TRUE));
       CALDERA_PETSC(MatSetOption(A, MAT_SPD, PETSC_TRUE));
-      CALDERA_PETSC(MatCreateVecs(A, &x, &b));
+      CALDERA_PETSC(MatCreateVecs(A, x.out(), b.out()));
       CALDERA_PETSC(KSPSetOperators(ksp, A, A));
       shellIsA = false;
     }
@@ -110,10 +106,10 @@ class HeatSolver {
     if (A) {
       CALDERA_PETSC(KSPReset(ksp));
       CALDERA_PETSC(KSPSetResidualHistory(ksp, history.data(), static_cast<PetscInt>(history.size()), PETSC_TRUE));
-      CALDERA_PETSC(MatDestroy(&A));
+      A.reset();
     }
-    if (x) CALDERA_PETSC(VecDestroy(&x));
-    if (b) CALDERA_PETSC(VecDestroy(&b));
+    x.reset();
+    b.reset();
   }
 
   static PetscErrorCode shellMult(::Mat S, ::Vec in, ::Vec out) {
@@ -174,12 +170,12 @@ class HeatSolver {
     if (A) CALDERA_PETSC(MatGetSize(A, &grows, nullptr));
     if (!A || !shellIsA || rows != nLocal || grows != nGlobal) {
       resetSolver();
-      CALDERA_PETSC(MatCreateShell(comm, nLocal, nLocal, nGlobal, nGlobal, this, &A));
+      CALDERA_PETSC(MatCreateShell(comm, nLocal, nLocal, nGlobal, nGlobal, this, A.out()));
       CALDERA_PETSC(MatShellSetOperation(A, MATOP_MULT, (void (*)(void))shellMult));
       CALDERA_PETSC(MatShellSetOperation(A, MATOP_MULT_TRANSPOSE, (void (*)(void))shellMult));
       CALDERA_PETSC(MatShellSetOperation(A, MATOP_GET_DIAGONAL, (void (*)(void))shellDiagonal));
       CALDERA_PETSC(MatSetOption(A, MAT_SYMMETRIC, PETSC_TRUE));
-      CALDERA_PETSC(MatCreateVecs(A, &x, &b));
+      CALDERA_PETSC(MatCreateVecs(A, x.out(), b.out()));
       CALDERA_PETSC(KSPSetOperators(ksp, A, A));
       shellIsA = true;
     }

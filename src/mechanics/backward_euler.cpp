@@ -5,6 +5,7 @@
 #include "mechanics/backward_euler.hpp"
 
 #include "core/error.hpp"
+#include "core/petsc_handle.hpp"
 #include "material/energy_hessian.hpp"
 #include "physics/grid_velocity.hpp"
 #include "transfer/stencil.hpp"
@@ -116,9 +117,10 @@ class BackwardEulerSolver {
   const ConstitutiveResponse<D>& response_;
   StageTimers& timers_;
   std::unique_ptr<Impl> impl_;
-  SNES snes_ = nullptr;
-  ::Vec x_ = nullptr, r_ = nullptr;
-  ::Mat H_ = nullptr;
+  // Owned: a refused -momentum_ option throws from the constructor, which must leak nothing.
+  SnesHandle snes_;
+  VecHandle x_, r_;
+  MatHandle H_;
   PetscInt sizedFor_ = -1;
   bool userAtol_ = false;
   NewtonReport report_;
@@ -156,8 +158,7 @@ BackwardEulerSolver<D>::BackwardEulerSolver(MPI_Comm comm, const Scene& scene, c
 template <int D>
 void BackwardEulerSolver<D>::createSnes() {
   const Scene& scene = scene_;
-  CALDERA_PETSC(SNESDestroy(&snes_));
-  CALDERA_PETSC(SNESCreate(comm_, &snes_));
+  CALDERA_PETSC(SNESCreate(comm_, snes_.out()));  // destroys the one held before
   CALDERA_PETSC(SNESSetOptionsPrefix(snes_, "momentum_"));
   CALDERA_PETSC(SNESSetType(snes_, SNESNEWTONLS));
   // Converged when the gradient (a momentum residual) fell by 1e-4, or below 1e-8 of the momentum
@@ -193,12 +194,7 @@ void BackwardEulerSolver<D>::createSnes() {
 }
 
 template <int D>
-BackwardEulerSolver<D>::~BackwardEulerSolver() {
-  VecDestroy(&x_);
-  VecDestroy(&r_);
-  MatDestroy(&H_);
-  SNESDestroy(&snes_);
-}
+BackwardEulerSolver<D>::~BackwardEulerSolver() = default;
 
 template <int D>
 void BackwardEulerSolver<D>::number(const double* nodes) {
@@ -329,15 +325,14 @@ void BackwardEulerSolver<D>::resizeObjects() {
   if (assembled) createSnes();
   if (anyResized || assembled) {
     CALDERA_PETSC(SNESReset(snes_));  // work vectors of the old size
-    CALDERA_PETSC(VecDestroy(&x_));
-    CALDERA_PETSC(VecDestroy(&r_));
-    CALDERA_PETSC(VecCreateMPI(comm_, m.n * D, m.N * D, &x_));
+    r_.reset();
+    CALDERA_PETSC(VecCreateMPI(comm_, m.n * D, m.N * D, x_.out()));
     CALDERA_PETSC(VecSetBlockSize(x_, D));
-    CALDERA_PETSC(VecDuplicate(x_, &r_));
+    CALDERA_PETSC(VecDuplicate(x_, r_.out()));
   }
-  CALDERA_PETSC(MatDestroy(&H_));
+  H_.reset();
   if (assembled) {
-    CALDERA_PETSC(MatCreate(comm_, &H_));
+    CALDERA_PETSC(MatCreate(comm_, H_.out()));
     CALDERA_PETSC(MatSetSizes(H_, m.n * D, m.n * D, m.N * D, m.N * D));
     CALDERA_PETSC(MatSetBlockSize(H_, D));
     CALDERA_PETSC(MatSetType(H_, MATAIJ));
@@ -355,7 +350,7 @@ void BackwardEulerSolver<D>::resizeObjects() {
     CALDERA_PETSC(MatNullSpaceDestroy(&rigid));
     CALDERA_PETSC(VecDestroy(&coordinates));
   } else {
-    CALDERA_PETSC(MatCreateShell(comm_, m.n * D, m.n * D, m.N * D, m.N * D, this, &H_));
+    CALDERA_PETSC(MatCreateShell(comm_, m.n * D, m.n * D, m.N * D, m.N * D, this, H_.out()));
     CALDERA_PETSC(MatSetBlockSize(H_, D));
     CALDERA_PETSC(MatShellSetOperation(H_, MATOP_MULT, reinterpret_cast<void (*)(void)>(shellMult)));
     CALDERA_PETSC(MatShellSetOperation(H_, MATOP_GET_DIAGONAL, reinterpret_cast<void (*)(void)>(shellDiagonal)));

@@ -1,14 +1,14 @@
 // Nothing runs that a scene did not ask for: for each effect, a scene without it allocates none of
 // its particle fields, enters none of its kernels (stage timer call counts) and creates none of its
-// PETSc objects (KSP, Mat and Vec creations counted from PETSc's own object log over the
-// Simulation's construction and steps; PetscLogDefaultBegin turns the counting on).
+// PETSc objects (KSP, Mat and Vec creations counted through PETSc's public object hooks over the
+// Simulation's construction and steps, KSPSolve from the event log), and leaves none alive.
 #include "sim/simulation.hpp"
 
 #include <gtest/gtest.h>
 #include <mpi.h>
 #include <petscksp.h>
-#include <petsclog.h>
-#include <petsc/private/logimpl.h>  // PetscLogObjCreateDefault: the object counter -log_view uses
+
+#include "../support/petsc_objects.hpp"
 
 #include <set>
 #include <sstream>
@@ -40,43 +40,34 @@ std::string scene(const std::string& effects, bool sand, const std::string& tran
   return os.str();
 }
 
-// Objects of one PETSc class created so far, over all log stages.
-int creations(PetscClassId id) {
-  PetscStageLog log;
-  PetscLogGetStageLog(&log);
-  int k = -1;  // the class's index in the registry, which indexes every stage's class log
-  for (int c = 0; c < log->classLog->numClasses; ++c)
-    if (log->classLog->classInfo[c].classid == id) k = c;
-  EXPECT_GE(k, 0) << "class not registered";
-  int n = 0;
-  for (int s = 0; s < log->numStages; ++s) {
-    const PetscClassPerfLog c = log->stageInfo[s].classLog;
-    if (k >= 0 && k < c->numClasses) n += c->classInfo[k].creations;
+// The log stages a Simulation's work can run in: PETSc's main stage and the step's stages.
+std::vector<PetscLogStage> allStages() {
+  std::vector<PetscLogStage> stages{0};
+  for (int s = 0; s < static_cast<int>(Stage::Count); ++s) {
+    PetscLogStage id = -1;
+    PetscLogStageGetId(stageName(static_cast<Stage>(s)), &id);
+    if (id >= 0) stages.push_back(id);
   }
-  return n;
+  return stages;
 }
 
 struct EffectRun {
   std::set<std::string> fields;
   long calls[static_cast<int>(Stage::Count)];
-  int ksp = 0, mat = 0, vec = 0;
+  long ksp = 0, mat = 0, vec = 0;  // created over the run
+  long kspLive = 0, matLive = 0, vecLive = 0;  // still alive after the Simulation is gone
+  long solves = 0;  // KSPSolve events
   bool hasHeat = false;
   long calls_of(Stage s) const { return calls[static_cast<int>(s)]; }
 };
 
 EffectRun run(const std::string& effects, bool sand = false, int steps = 5, const std::string& transfer = "") {
-  static bool logging = [] {
-    PetscLogDefaultBegin();
-    // PETSc 3.18 counts creations per class only when the object-create hook is set, which
-    // PetscLogDefaultBegin alone does not do: set it to PETSc's own default counter.
-    if (!PetscLogPHC) PetscLogPHC = PetscLogObjCreateDefault;
-    VecInitializePackage();
-    MatInitializePackage();
-    KSPInitializePackage();
-    return true;
-  }();
-  (void)logging;
-  const int ksp0 = creations(KSP_CLASSID), mat0 = creations(MAT_CLASSID), vec0 = creations(VEC_CLASSID);
+  testing::countPetscObjects();
+  using testing::petscCreated;
+  using testing::petscLive;
+  const long ksp0 = petscCreated(KSP_CLASSID), mat0 = petscCreated(MAT_CLASSID), vec0 = petscCreated(VEC_CLASSID);
+  const long kspLive0 = petscLive(KSP_CLASSID), matLive0 = petscLive(MAT_CLASSID), vecLive0 = petscLive(VEC_CLASSID);
+  const long solves0 = testing::eventCount("KSPSolve", allStages());
   EffectRun r;
   {
     Simulation<2> sim(PETSC_COMM_WORLD, parseScene(scene(effects, sand, transfer), "effects.yaml"));
@@ -85,9 +76,17 @@ EffectRun run(const std::string& effects, bool sand = false, int steps = 5, cons
     for (int s = 0; s < static_cast<int>(Stage::Count); ++s) r.calls[s] = sim.timers().calls(static_cast<Stage>(s));
     r.hasHeat = sim.hasHeat();
   }
-  r.ksp = creations(KSP_CLASSID) - ksp0;
-  r.mat = creations(MAT_CLASSID) - mat0;
-  r.vec = creations(VEC_CLASSID) - vec0;
+  r.ksp = petscCreated(KSP_CLASSID) - ksp0;
+  r.mat = petscCreated(MAT_CLASSID) - mat0;
+  r.vec = petscCreated(VEC_CLASSID) - vec0;
+  r.kspLive = petscLive(KSP_CLASSID) - kspLive0;
+  r.matLive = petscLive(MAT_CLASSID) - matLive0;
+  r.vecLive = petscLive(VEC_CLASSID) - vecLive0;
+  r.solves = testing::eventCount("KSPSolve", allStages()) - solves0;
+  // Whatever the Simulation created, it destroyed.
+  EXPECT_EQ(r.kspLive, 0);
+  EXPECT_EQ(r.matLive, 0);
+  EXPECT_EQ(r.vecLive, 0);
   return r;
 }
 
@@ -112,6 +111,7 @@ TEST(Effects, MechanicsOnlyHasNoHeatNoPlasticityNoPetscObjects) {
   EXPECT_EQ(r.ksp, 0);
   EXPECT_EQ(r.mat, 0);
   EXPECT_EQ(r.vec, 0);
+  EXPECT_EQ(r.solves, 0);
 }
 
 TEST(Effects, HeatOnlyHasNoMechanics) {
@@ -128,6 +128,7 @@ TEST(Effects, HeatOnlyHasNoMechanics) {
   EXPECT_EQ(r.ksp, 1);
   EXPECT_GT(r.mat, 0);
   EXPECT_GT(r.vec, 0);
+  EXPECT_EQ(r.solves, 5);  // one backward-Euler solve per heat step
 }
 
 // The affine transfer's gradient exists only when that transfer is used.
@@ -148,6 +149,7 @@ TEST(Effects, PlasticityOnlyWhereAsked) {
   EXPECT_EQ(sand.fields, with(kBase, {"F", "C", "stress", "wave_speed", "plastic_strain", "return_case"}));
   EXPECT_EQ(sand.calls_of(Stage::Plasticity), 5);
   EXPECT_EQ(sand.ksp, 0);
+  EXPECT_EQ(sand.solves, 0);
   EXPECT_FALSE(sand.hasHeat);
 }
 
@@ -157,6 +159,7 @@ TEST(Effects, CouplingsOnlyWhereAsked) {
   EXPECT_EQ(heat.calls_of(Stage::Couplings), 0);
   EXPECT_EQ(heat.calls_of(Stage::Heat), 5);
   EXPECT_EQ(heat.ksp, 1);
+  EXPECT_EQ(heat.solves, 5);
   const EffectRun phase = run("mechanics, plasticity, heat, phase_change", true);
   EXPECT_EQ(phase.fields, with(kBase, {"F", "C", "stress", "wave_speed", "plastic_strain", "return_case", "temperature",
                                        "temperature_gradient", "latent_heat", "liquid_fraction"}));
