@@ -46,6 +46,14 @@ template <class Exception>
   throw Exception(what);
 }
 
+[[noreturn]] inline void throwMpiFailure(int code, const char* call, const char* file, int line) {
+  char text[MPI_MAX_ERROR_STRING] = "";
+  int len = 0;
+  if (MPI_Error_string(code, text, &len) != MPI_SUCCESS) len = 0;
+  throw std::runtime_error(std::string("MPI error in ") + call + ": " + std::string(text, static_cast<std::size_t>(len)) +
+                           " (" + file + ":" + std::to_string(line) + ")");
+}
+
 }  // namespace caldera
 
 // A failed call throws Exception: std::runtime_error, or caldera::InputError for the calls that
@@ -58,10 +66,10 @@ template <class Exception>
 
 #define CALDERA_PETSC(call) CALDERA_PETSC_AS(std::runtime_error, call)
 
-#define CALDERA_MPI(call)                                                                  \
-  do {                                                                                     \
-    int caldera_mpierr_ = (call);                                                          \
-    if (caldera_mpierr_ != MPI_SUCCESS)                                                    \
-      throw std::runtime_error(std::string("MPI error in ") + #call + " at " + __FILE__ + \
-                               ":" + std::to_string(__LINE__));                            \
+// MPI calls: on a communicator with MPI_ERRORS_RETURN (core/communicator.hpp) a failure returns
+// its code, which becomes a std::runtime_error naming the call, MPI's message and the source line.
+#define CALDERA_MPI(call)                                                                   \
+  do {                                                                                      \
+    int caldera_mpierr_ = (call);                                                           \
+    if (caldera_mpierr_ != MPI_SUCCESS) caldera::throwMpiFailure(caldera_mpierr_, #call, __FILE__, __LINE__); \
   } while (0)

@@ -1,4 +1,5 @@
 #include "io/checkpoint.hpp"
+#include "core/petsc_check.hpp"
 
 #include "core/error.hpp"
 #include "io/hdf5_file.hpp"
@@ -75,7 +76,7 @@ template <int D>
 void writeCheckpoint(MPI_Comm comm, const std::string& path, const Particles<D>& particles,
                      const CheckpointState& state, const std::string& scene_hash) {
   int rank = 0;
-  MPI_Comm_rank(comm, &rank);
+  CALDERA_MPI(MPI_Comm_rank(comm, &rank));
   const Index total = globalCount(comm, particles);
   const IdOrder<D> order(comm, particles, total);
   const std::string tmp = path + ".tmp";
@@ -106,7 +107,7 @@ void writeCheckpoint(MPI_Comm comm, const std::string& path, const Particles<D>&
     h5::agree(comm, [&] { h5::check(H5Fflush(file, H5F_SCOPE_GLOBAL), tmp, "H5Fflush"); });
     pauseInWriteForTests(rank, path, tmp);
   });
-  MPI_Barrier(comm);  // all ranks closed: the data is in the file
+  CALDERA_MPI(MPI_Barrier(comm));  // all ranks closed: the data is in the file
 
   // The previous checkpoint is replaced only by a complete new one; a failure leaves it and
   // removes the .tmp.
@@ -128,8 +129,8 @@ template <int D>
 Checkpoint<D> readCheckpoint(MPI_Comm comm, const std::string& path,
                              const std::string& expected_scene_hash) {
   int rank = 0, size = 1;
-  MPI_Comm_rank(comm, &rank);
-  MPI_Comm_size(comm, &size);
+  CALDERA_MPI(MPI_Comm_rank(comm, &rank));
+  CALDERA_MPI(MPI_Comm_size(comm, &size));
   const std::string where = "checkpoint " + path + ": ";
 
   h5::agree(comm, [&] {

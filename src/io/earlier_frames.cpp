@@ -1,4 +1,5 @@
 #include "io/earlier_frames.hpp"
+#include "core/petsc_check.hpp"
 
 #include "core/error.hpp"
 #include "io/hdf5_file.hpp"
@@ -33,7 +34,7 @@ std::vector<std::string> earlierRunFiles(const std::string& directory) {
 std::size_t clearEarlierRun(MPI_Comm comm, const std::string& directory, const std::string& scene_file,
                             bool overwrite, bool remove) {
   int rank = 0;
-  MPI_Comm_rank(comm, &rank);
+  CALDERA_MPI(MPI_Comm_rank(comm, &rank));
   std::vector<std::string> files;
   h5::agree(comm, [&] {
     if (rank != 0) return;

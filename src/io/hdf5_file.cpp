@@ -1,5 +1,7 @@
 #include "io/hdf5_file.hpp"
 
+#include "core/collective.hpp"
+
 #include "core/error.hpp"
 
 #include <climits>
@@ -320,31 +322,6 @@ bool isInteger(hid_t dataset, const std::string& file) {
   return H5Tget_class(type) == H5T_INTEGER;
 }
 
-void agree(MPI_Comm comm, const std::function<void()>& body) {
-  int kind = 0;  // 0 ok, 1 failure, 2 input error
-  std::string message;
-  try {
-    body();
-  } catch (const InputError& e) {
-    kind = 2;
-    message = e.what();
-  } catch (const std::exception& e) {
-    kind = 1;
-    message = e.what();
-  }
-  int worst = 0;
-  MPI_Allreduce(&kind, &worst, 1, MPI_INT, MPI_MAX, comm);
-  if (worst == 0) return;
-  int rank = 0;
-  MPI_Comm_rank(comm, &rank);
-  int mine = kind == worst ? rank : INT_MAX, source = 0;
-  MPI_Allreduce(&mine, &source, 1, MPI_INT, MPI_MIN, comm);
-  int len = static_cast<int>(message.size());
-  MPI_Bcast(&len, 1, MPI_INT, source, comm);
-  message.resize(len);
-  MPI_Bcast(message.data(), len, MPI_CHAR, source, comm);
-  if (worst == 2) throw InputError(message);
-  throw std::runtime_error(message);
-}
+void agree(MPI_Comm comm, const std::function<void()>& body) { agreeOnFailure(comm, body); }
 
 }  // namespace caldera::h5

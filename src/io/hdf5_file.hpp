@@ -109,10 +109,9 @@ std::vector<std::int64_t> readAllInt(hid_t dataset, const std::string& file);
 bool isInteger(hid_t dataset, const std::string& file);
 
 // --- collective error agreement ----------------------------------------------------------------
-// Runs body on every rank; if it throws on any rank, every rank throws (its own exception, or a
-// std::runtime_error "failed on another rank: ..." carrying rank-lowest message). Keeps ranks in
-// step so that a failure on one rank never leaves the others waiting in a collective call.
-// Exceptions of type caldera::InputError stay InputError on every rank.
+// core/collective.hpp's agreeOnFailure: runs body on every rank; if it throws on any rank, every
+// rank throws the lowest failing rank's error (InputError and NumericalError keep their kind), so
+// that a failure on one rank never leaves the others waiting in a collective call.
 void agree(MPI_Comm comm, const std::function<void()>& body);
 
 }  // namespace caldera::h5

@@ -1,4 +1,5 @@
 #include "io/output.hpp"
+#include "core/petsc_check.hpp"
 
 #include "core/error.hpp"
 #include "io/hdf5_file.hpp"
@@ -157,7 +158,7 @@ void reserveSpace(const std::string& path, std::uint64_t bytes) {
 void writeFileCollectively(MPI_Comm comm, const std::string& tmp, std::uint64_t bytes,
                            const std::function<void(hid_t)>& body) {
   int rank = 0;
-  MPI_Comm_rank(comm, &rank);
+  CALDERA_MPI(MPI_Comm_rank(comm, &rank));
   h5::QuietErrors quiet;
   h5::Id file;
   try {
@@ -268,7 +269,7 @@ std::string xdmfText(const std::vector<FrameInfo>& frames, int dimension) {
 template <int D>
 FrameWriter<D>::FrameWriter(MPI_Comm comm, std::string directory)
     : comm_(comm), directory_(std::move(directory)) {
-  MPI_Comm_rank(comm_, &rank_);
+  CALDERA_MPI(MPI_Comm_rank(comm_, &rank_));
   h5::agree(comm_, [&] {
     if (rank_ != 0) return;
     std::error_code ec;
@@ -322,7 +323,7 @@ void FrameWriter<D>::write(const Particles<D>& particles, double time, long step
     });
     writeParticleGroup<D>(comm_, file, tmp, order, total);
   });
-  MPI_Barrier(comm_);  // every rank's data is in the file before it gets its final name
+  CALDERA_MPI(MPI_Barrier(comm_));  // every rank's data is in the file before it gets its final name
 
   h5::agree(comm_, [&] {
     if (rank_ != 0) return;

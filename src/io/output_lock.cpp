@@ -1,4 +1,5 @@
 #include "io/output_lock.hpp"
+#include "core/petsc_check.hpp"
 
 #include "core/error.hpp"
 #include "io/hdf5_file.hpp"
@@ -36,7 +37,7 @@ std::string hostName() {
 
 OutputLock::OutputLock(MPI_Comm comm, const std::string& folder, std::ostream& notes) : path_(fileIn(folder)) {
   int rank = 0;
-  MPI_Comm_rank(comm, &rank);
+  CALDERA_MPI(MPI_Comm_rank(comm, &rank));
   h5::agree(comm, [&] {
     if (rank != 0) return;
     std::error_code ec;

@@ -1,5 +1,6 @@
 #include "io/redistribute.hpp"
 
+#include "core/petsc_check.hpp"
 #include "io/hdf5_file.hpp"
 
 #include <algorithm>
@@ -25,7 +26,7 @@ int idOwner(Index id, Index total, int size) {
 template <int D>
 Index globalCount(MPI_Comm comm, const Particles<D>& particles) {
   long long local = static_cast<long long>(particles.size()), total = 0;
-  MPI_Allreduce(&local, &total, 1, MPI_LONG_LONG, MPI_SUM, comm);
+  CALDERA_MPI(MPI_Allreduce(&local, &total, 1, MPI_LONG_LONG, MPI_SUM, comm));
   return total;
 }
 
@@ -63,13 +64,13 @@ int toInt(std::size_t n, const char* what) {
 template <int D>
 IdOrder<D>::IdOrder(MPI_Comm comm, const Particles<D>& particles, Index total) : particles_(particles) {
   int size = 1, rank = 0;
-  MPI_Comm_size(comm, &size);
-  MPI_Comm_rank(comm, &rank);
+  CALDERA_MPI(MPI_Comm_size(comm, &size));
+  CALDERA_MPI(MPI_Comm_rank(comm, &rank));
 
   // Every rank must hold the same fields in the same order.
   unsigned long long sig = fieldSignature(particles.fields()), lo = 0, hi = 0;
-  MPI_Allreduce(&sig, &lo, 1, MPI_UNSIGNED_LONG_LONG, MPI_MIN, comm);
-  MPI_Allreduce(&sig, &hi, 1, MPI_UNSIGNED_LONG_LONG, MPI_MAX, comm);
+  CALDERA_MPI(MPI_Allreduce(&sig, &lo, 1, MPI_UNSIGNED_LONG_LONG, MPI_MIN, comm));
+  CALDERA_MPI(MPI_Allreduce(&sig, &hi, 1, MPI_UNSIGNED_LONG_LONG, MPI_MAX, comm));
   if (lo != hi) throw std::runtime_error("id order: ranks hold different particle fields");
 
   block_ = idBlock(total, size, rank);
@@ -105,27 +106,32 @@ IdOrder<D>::IdOrder(MPI_Comm comm, const Particles<D>& particles, Index total) :
 
   const int dpp = particles.doublesPerParticle();
   std::vector<int> send_counts(size), send_displs(size), recv_counts(size), recv_displs(size);
-  MPI_Alltoall(send_n.data(), 1, MPI_INT, receivedN_.data(), 1, MPI_INT, comm);
-  std::size_t send_total = 0, recv_total = 0;
-  receivedFrom_.assign(size, 0);
-  for (int r = 0; r < size; ++r) {
-    send_displs[r] = toInt(send_total, "send buffer");
-    send_counts[r] = toInt(static_cast<std::size_t>(send_n[r]) * dpp, "send count");
-    send_total += send_counts[r];
-    receivedFrom_[r] = recv_total;
-    recv_displs[r] = toInt(recv_total, "receive buffer");
-    recv_counts[r] = toInt(static_cast<std::size_t>(receivedN_[r]) * dpp, "receive count");
-    recv_total += recv_counts[r];
-  }
-  if (size > 1) {
-    std::vector<double> send;
-    send.reserve(send_total);
-    for (int r = 0; r < size; ++r) particles.pack(which[r], send);
-    which.clear();
-    received_.resize(recv_total);
-    MPI_Alltoallv(send.data(), send_counts.data(), send_displs.data(), MPI_DOUBLE, received_.data(),
-                  recv_counts.data(), recv_displs.data(), MPI_DOUBLE, comm);
-  }
+  CALDERA_MPI(MPI_Alltoall(send_n.data(), 1, MPI_INT, receivedN_.data(), 1, MPI_INT, comm));
+  // The counts may exceed MPI's int on one rank only, and the packing may run out of memory there:
+  // agreed on, so that no rank throws while the others wait in MPI_Alltoallv.
+  std::vector<double> send;
+  h5::agree(comm, [&] {
+    std::size_t send_total = 0, recv_total = 0;
+    receivedFrom_.assign(size, 0);
+    for (int r = 0; r < size; ++r) {
+      send_displs[r] = toInt(send_total, "send buffer");
+      send_counts[r] = toInt(static_cast<std::size_t>(send_n[r]) * dpp, "send count");
+      send_total += send_counts[r];
+      receivedFrom_[r] = recv_total;
+      recv_displs[r] = toInt(recv_total, "receive buffer");
+      recv_counts[r] = toInt(static_cast<std::size_t>(receivedN_[r]) * dpp, "receive count");
+      recv_total += recv_counts[r];
+    }
+    if (size > 1) {
+      send.reserve(send_total);
+      for (int r = 0; r < size; ++r) particles.pack(which[r], send);
+      which.clear();
+      received_.resize(recv_total);
+    }
+  });
+  if (size > 1)
+    CALDERA_MPI(MPI_Alltoallv(send.data(), send_counts.data(), send_displs.data(), MPI_DOUBLE, received_.data(),
+                              recv_counts.data(), recv_displs.data(), MPI_DOUBLE, comm));
   h5::agree(comm, [&] {
     const std::size_t id_at = packedOffset(particles.fields(), particles.id);
     for (int r = 0; r < size; ++r) {

@@ -94,14 +94,15 @@ ParticleBudget particleBudget(const Scene& scene) {
 
 template <int D>
 Simulation<D>::Simulation(MPI_Comm comm, const Scene& scene, Blank)
-    : comm_(comm),
-      size_(commSize(comm)),
+    : ownComm_(comm),
+      comm_(ownComm_),
+      size_(commSize(comm_)),
       scene_(scene),
       materials_(resolveMaterials(scene_)),  // scene_: Material::spec points into it
       lattice_(toVec<D>(scene.lower), toVec<D>(scene.upper), scene.dx, scene.block_size),
       partition_(size_),
-      grid_(comm, lattice_) {
-  CALDERA_MPI(MPI_Comm_rank(comm, &rank_));
+      grid_(comm_, lattice_) {
+  CALDERA_MPI(MPI_Comm_rank(comm_, &rank_));
   if (scene.dimension != D) throw InputError(scene.file + ": scene is " + std::to_string(scene.dimension) + "D");
   if (scene.has(Effect::Gravity)) gravity_ = toVec<D>(scene.gravity);
   heatEvery_ = scene.heat.every > 0 ? scene.heat.every : kDefaultHeatEvery;

@@ -10,6 +10,7 @@
 #include "mechanics/backward_euler.hpp"
 #include "mechanics/momentum_integrator.hpp"
 #include "core/stage_timers.hpp"
+#include "core/communicator.hpp"
 
 #include <iosfwd>
 #include <cstdint>
@@ -72,6 +73,8 @@ class Simulation {
   // A continued run, built from a checkpoint (as restore()); nothing is seeded. Collective.
   Simulation(MPI_Comm comm, const Scene& scene, const std::string& checkpoint);
   ~Simulation();
+  // Caldera's duplicate of the caller's communicator (MPI_ERRORS_RETURN, core/communicator.hpp).
+  MPI_Comm comm() const { return comm_; }
 
   // The largest stable dt (CFL with the current wave speed), capped by dt_max. Collective.
   // Throws NumericalError naming the step, the particle id and the field when any position,
@@ -158,6 +161,7 @@ class Simulation {
   bool heatDue(double dt, bool sync);  // adds dt to heat's lag; true when heat solves this step
   void writeFrame(int frame);
 
+  Communicator ownComm_;  // before comm_: comm_ is it
   MPI_Comm comm_;
   int rank_ = 0, size_ = 1;
   Scene scene_;
