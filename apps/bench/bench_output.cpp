@@ -2,12 +2,16 @@
 // XDMF index) of a 3D sand block, with the fields a sand scene writes (id, material, mass, volume0,
 // position, velocity, F, C, stress, wave_speed, plastic_strain, return_case: 320 bytes per particle).
 //   mpirun -n 2 build/apps/bench_output [-n 100] [-dir bench_output] [-fsync 1] [-repeat 1] [-shuffle 0]
+//                                       [-checkpoint 0]
 // The block is a 0.5^3 cube of the n^3 grid at 8 particles per cell ((n/2)^3 · 8 particles: 10^6 at
 // n = 100) after one step, so the particles are held as a run holds them: in block order on the
 // ranks of the partition. -shuffle 1 deals the ids to the ranks at random instead (the worst case
 // for the redistribution: (P-1)/P of them change rank, and no two neighbours in memory are
 // neighbours in the file). With -fsync 1 the time includes an fsync of the frame file (what h5py is
 // given in scripts/bench_output.py). Prints one line per write; the frame is removed after each.
+// -checkpoint 1 also times a checkpoint write (with its fsync and rename) and read of the same
+// particles, once per repeat.
+#include "io/checkpoint.hpp"
 #include "io/output.hpp"
 #include "io/redistribute.hpp"
 #include "scene/scene.hpp"
@@ -30,12 +34,13 @@ using namespace caldera;
 int main(int argc, char** argv) {
   PetscCall(PetscInitialize(&argc, &argv, nullptr, nullptr));
   PetscInt n = 100, repeat = 1;
-  PetscBool fsync = PETSC_TRUE, shuffle = PETSC_FALSE;
+  PetscBool fsync = PETSC_TRUE, shuffle = PETSC_FALSE, checkpoint = PETSC_FALSE;
   char dirName[PETSC_MAX_PATH_LEN] = "bench_output";
   PetscCall(PetscOptionsGetInt(nullptr, nullptr, "-n", &n, nullptr));
   PetscCall(PetscOptionsGetInt(nullptr, nullptr, "-repeat", &repeat, nullptr));
   PetscCall(PetscOptionsGetBool(nullptr, nullptr, "-fsync", &fsync, nullptr));
   PetscCall(PetscOptionsGetBool(nullptr, nullptr, "-shuffle", &shuffle, nullptr));
+  PetscCall(PetscOptionsGetBool(nullptr, nullptr, "-checkpoint", &checkpoint, nullptr));
   PetscCall(PetscOptionsGetString(nullptr, nullptr, "-dir", dirName, sizeof dirName, nullptr));
   int rank = 0, size = 1;
   MPI_Comm_rank(PETSC_COMM_WORLD, &rank);
@@ -87,6 +92,21 @@ int main(int argc, char** argv) {
                   bytes / 1e6 / s, bytes, static_cast<long long>(total), size, int(fsync), int(shuffle));
       std::fflush(stdout);
       std::filesystem::remove(writer.framePath(0));
+    }
+    if (checkpoint) {
+      const std::string path = std::string(dirName) + "/checkpoint.h5";
+      MPI_Barrier(PETSC_COMM_WORLD);
+      double t1 = MPI_Wtime();
+      writeCheckpoint<3>(PETSC_COMM_WORLD, path, p, {1.0, 10, 1e-3, 1, std::nullopt}, "bench");
+      MPI_Barrier(PETSC_COMM_WORLD);
+      const double w = MPI_Wtime() - t1;
+      t1 = MPI_Wtime();
+      const Checkpoint<3> c = readCheckpoint<3>(PETSC_COMM_WORLD, path, "bench");
+      MPI_Barrier(PETSC_COMM_WORLD);
+      const double rd = MPI_Wtime() - t1;
+      if (globalCount(PETSC_COMM_WORLD, c.particles) != total && rank == 0) std::printf("bench_output: checkpoint lost particles\n");
+      if (rank == 0)
+        std::printf("checkpoint write %.4f s %.1f MB/s, read %.4f s %.1f MB/s\n", w, bytes / 1e6 / w, rd, bytes / 1e6 / rd);
     }
   }
   if (rank == 0) std::filesystem::remove_all(dirName);

@@ -18,6 +18,17 @@ double mode(const Vec<D>& x, double t) {
   return v;
 }
 
+// The KSP reads -heat_ksp_rtol when the run starts (KSPSetFromOptions): set it before, and check
+// that the solves run at it (the solver's default, 1e-10, would blur the orders asserted below).
+template <int D>
+void startTight(HeatRun<D>& r) {
+  ASSERT_EQ(PetscOptionsSetValue(nullptr, "-heat_ksp_rtol", "1e-13"), 0);
+  r.start();
+  PetscReal rtol = 0;
+  ASSERT_EQ(KSPGetTolerances(r.heat->solver(), &rtol, nullptr, nullptr, nullptr), 0);
+  ASSERT_EQ(rtol, 1e-13);
+}
+
 // Runs to time tEnd in `steps` steps on cells of size dx; returns the relative L2 particle error
 // against the analytic mode, or against `reference` (same particles) when given.
 // Same, with the time steps given one by one (they sum to tEnd).
@@ -30,8 +41,7 @@ double runSteps(double dx, const std::vector<double>& dts, HeatIntegrator integr
   HeatRun<D> r(PETSC_COMM_WORLD, s);
   addBox<D>(r.comm, r.body, s, Vec<D>::Zero(), Vec<D>::Ones(), 2, [](const Vec<D>&) { return 0; },
             [](const Vec<D>& x) { return mode<D>(x, 0); });
-  r.start();
-  PetscOptionsSetValue(nullptr, "-heat_ksp_rtol", "1e-13");
+  startTight(r);
   double t = 0;
   for (std::size_t n = 0; n < dts.size(); ++n) {
     r.step(dts[n], static_cast<long>(n), n == 0);
@@ -50,8 +60,7 @@ double run(double dx, int steps, double tEnd, HeatIntegrator integrator, std::ve
   HeatRun<D> r(PETSC_COMM_WORLD, s);
   addBox<D>(r.comm, r.body, s, Vec<D>::Zero(), Vec<D>::Ones(), 2, [](const Vec<D>&) { return 0; },
             [](const Vec<D>& x) { return mode<D>(x, 0); });
-  r.start();
-  PetscOptionsSetValue(nullptr, "-heat_ksp_rtol", "1e-13");
+  startTight(r);
   const double dt = tEnd / steps;
   for (int n = 0; n < steps; ++n) r.step(dt, n, n == 0);
   if (out) out->assign(r.theta(), r.theta() + r.size());

@@ -6,6 +6,8 @@
 //   - after every step, no particle inside a wall layer: every particle is on the fluid side of the
 //     wall planes, max(boundaries.cells - 1, 1) cells in from each face (docs/scene.md, boundaries);
 //   - no NumericalError (a non-finite velocity / wave speed, a heat KSP solve that failed);
+//   - what the case is about (each TEST states it): where the body went, how far it spread or
+//     settled, measured on its bounding box and centre of mass at the start and at the end;
 //   - energy: in dissipative scenes the total energy E = kinetic + potential + elastic (+ thermal)
 //     never exceeds E_0 (1 + rel) + abs, with rel and abs stated per case. Potential energy is
 //     -m g.x with the floor at y = 0, so E_0 is the energy the scene can release.
@@ -22,8 +24,10 @@
 #include <cmath>
 #include <cstdio>
 #include <functional>
+#include <map>
 #include <sstream>
 #include <string>
+#include <vector>
 
 namespace caldera {
 namespace {
@@ -59,7 +63,30 @@ struct Outcome {
   bool ok = true;  // false: a check failed or the run threw (the test already failed)
   Totals first, last;
   double maxEnergy = -HUGE_VAL, minY = HUGE_VAL;
+  // Bounding box and centre of mass of all particles, at the start (first*) and at the last check.
+  std::vector<double> firstLo, firstHi, firstCentre, lo, hi, centre;
+  double width(int a = 0) const { return hi[a] - lo[a]; }
+  double firstWidth(int a = 0) const { return firstHi[a] - firstLo[a]; }
+  double height() const { return hi[1] - lo[1]; }
+  double firstHeight() const { return firstHi[1] - firstLo[1]; }
 };
+
+// The mass-weighted centre of all particles.
+template <int D>
+std::vector<double> centreOfMass(const Simulation<D>& sim) {
+  const auto& P = sim.particles();
+  const Vec<D>* x = P.template as<Vec<D>>(P.x);
+  const double* m = P.data(P.mass);
+  std::vector<double> sums(D + 1, 0.0), all(D + 1);
+  for (std::size_t p = 0; p < P.size(); ++p) {
+    for (int a = 0; a < D; ++a) sums[a] += m[p] * x[p][a];
+    sums[D] += m[p];
+  }
+  MPI_Allreduce(sums.data(), all.data(), D + 1, MPI_DOUBLE, MPI_SUM, world());
+  std::vector<double> c(D);
+  for (int a = 0; a < D; ++a) c[a] = all[a] / all[D];
+  return c;
+}
 
 template <int D>
 long nonFiniteValues(const Simulation<D>& sim, std::string* which) {
@@ -100,6 +127,15 @@ long outsideDomain(const Simulation<D>& sim, Vec<D>& lo, Vec<D>& hi) {
   return globalSum(out);
 }
 
+std::string str(const std::vector<double>& v) {
+  std::ostringstream os;
+  os.precision(4);
+  os << "(";
+  for (std::size_t a = 0; a < v.size(); ++a) os << (a ? ", " : "") << v[a];
+  os << ")";
+  return os.str();
+}
+
 template <int D> std::string str(const Vec<D>& v) {
   std::ostringstream os;
   os << "(";
@@ -136,6 +172,10 @@ bool checkNow(const Simulation<D>& sim, const Limits& lim, Outcome& o, const cha
   Vec<D> lo, hi;
   const long out = outsideDomain(sim, lo, hi);
   o.minY = std::min(o.minY, lo[1]);
+  o.lo.assign(lo.data(), lo.data() + D);
+  o.hi.assign(hi.data(), hi.data() + D);
+  o.centre = centreOfMass(sim);
+  if (o.firstLo.empty()) o.firstLo = o.lo, o.firstHi = o.hi, o.firstCentre = o.centre;
   EXPECT_EQ(out, 0) << name << ": particles outside the domain at step " << sim.steps();
   const long escaped = globalSum(static_cast<long>(sim.particlesEscaped()));
   EXPECT_EQ(escaped, 0) << name << ": particles got past a wall plane out of the grid by step "
@@ -199,10 +239,13 @@ Outcome runCase(Simulation<D>& sim, long steps, const Limits& lim, const char* n
   MPI_Comm_rank(world(), &rank);
   if (rank == 0)
     std::printf("%s: %ld steps to t = %.4g s, %lld particles; E_0 %.6g, max E %.6g (%+.2e rel), E_end %.6g "
-                "(kinetic %.3g, potential %.6g, elastic %.3g, thermal %.6g); min y %.4g\n",
+                "(kinetic %.3g, potential %.6g, elastic %.3g, thermal %.6g); min y %.4g; box %s - %s -> %s - %s, "
+                "centre %s -> %s\n",
                 name, o.steps, sim.time(), static_cast<long long>(o.first.particles), o.first.total_energy(),
                 o.maxEnergy, o.maxEnergy / o.first.total_energy() - 1, o.last.total_energy(), o.last.kinetic,
-                o.last.potential, o.last.elastic, o.last.thermal, o.minY);
+                o.last.potential, o.last.elastic, o.last.thermal, o.minY, str(o.firstLo).c_str(),
+                str(o.firstHi).c_str(), str(o.lo).c_str(), str(o.hi).c_str(), str(o.firstCentre).c_str(),
+                str(o.centre).c_str());
   return o;
 }
 
@@ -324,8 +367,12 @@ TEST(Stability, SandColumnDroppedVolumeCorrection) {
 }
 
 // μ(I) at the ends of its range: grains of 1 m (I of order 1e3 at every flowing state: μ -> μ_2 = 1.5)
-// and of 1 nm (I ~ 1e-6: μ -> μ_s), on the column under 100 g.
+// and of 1 nm (I ~ 1e-6: μ -> μ_s), on the column under 100 g. The friction is what the grain size
+// makes it: both run out to the walls, but the heap of the fine grains (μ_s = 0.38, 21°) ends far
+// flatter than the one of the coarse grains (μ_2 = 1.5, 56°). Measured: heap 0.053 m vs 0.137 m
+// high, centre of mass at 0.040 m vs 0.064 m.
 TEST(Stability, SandMuOfIExtremeGrains) {
+  std::map<double, Outcome> runs;
   for (double d : {1.0, 1e-9}) {
     SandScene s;
     s.gravityVector = "[0, -981]";
@@ -335,7 +382,10 @@ TEST(Stability, SandMuOfIExtremeGrains) {
     const Outcome o = runCase(sim, 1000, Limits{}, d > 1e-3 ? "mu(I), 1 m grains" : "mu(I), 1 nm grains");
     ASSERT_TRUE(o.ok) << d;
     EXPECT_GT(o.minY, 0.01) << d;
+    runs[d] = o;
   }
+  EXPECT_LT(runs[1e-9].height(), 0.6 * runs[1.0].height()) << "the fine grains' heap is not flatter";
+  EXPECT_LT(runs[1e-9].centre[1], runs[1.0].centre[1] - 0.01);
 }
 
 // A sand block thrown at 3 m/s (10 % of the P-wave speed) into a sticky wall, no gravity: it is
@@ -363,6 +413,11 @@ TEST(Stability, SandUnderHundredTimesGravity) {
   const Outcome o = runCase(sim, 2000, Limits{}, "sand under 100 g");
   ASSERT_TRUE(o.ok);
   EXPECT_GT(o.minY, 0.01);
+  // A column twice as high as wide at 30° collapses into a heap, faster under 100 g, and rests
+  // (measured: 0.057 m high and 0.55 m wide from 0.197 x 0.097 m, kinetic 6e-5 E_0).
+  EXPECT_LT(o.height(), 0.5 * o.firstHeight()) << "the column did not collapse";
+  EXPECT_GT(o.width(), 3 * o.firstWidth()) << "the column did not spread";
+  EXPECT_LT(o.last.kinetic, 0.01 * o.first.total_energy()) << "not at rest";
 }
 
 // Friction angle 0 degrees: the column flows out like a (dissipative) fluid along a frictionless
@@ -379,6 +434,11 @@ TEST(Stability, FrictionAngleZeroDefaultWallLayer) {
   Simulation<2> sim(world(), s.parse("sand-phi0"));
   const Outcome o = runCase(sim, 2000, Limits{}, "friction angle 0");
   ASSERT_TRUE(o.ok);
+  // No friction to hold a slope: it runs out from wall to wall, symmetric about where it stood,
+  // and still sloshes up the walls (measured: 0.56 m wide, centre of mass 0.12 -> 0.089 m).
+  EXPECT_GT(o.width(), 4 * o.firstWidth()) << "it did not run out";
+  EXPECT_LT(o.centre[1], 0.85 * o.firstCentre[1]) << "it did not slump";
+  EXPECT_NEAR(o.centre[0], o.firstCentre[0], 0.01) << "the run-out is not symmetric";
 }
 
 // The same with that 2-row layer (boundaries.cells: 2, the wall plane at y = dx): the plane holds
@@ -391,16 +451,30 @@ TEST(Stability, FrictionAngleZeroTwoRowWalls) {
   Simulation<2> sim(world(), s.parse("sand-phi0-2"));
   const Outcome o = runCase(sim, 2000, Limits{}, "friction angle 0, 2-row walls");
   ASSERT_TRUE(o.ok);
+  EXPECT_GT(o.width(), 4 * o.firstWidth()) << "it did not run out";
+  EXPECT_LT(o.centre[1], 0.85 * o.firstCentre[1]) << "it did not slump";
+  EXPECT_NEAR(o.centre[0], o.firstCentre[0], 0.01) << "the run-out is not symmetric";
 }
 
-// Friction angle 80 degrees (alpha near its maximum): the column barely deforms.
+// Friction angle 80 degrees (alpha near its maximum), against the same column at 30°: the higher
+// friction holds a steeper heap. It does not stand unchanged, as a Mohr-Coulomb column at 80°
+// would: measured after 0.4 s, 0.111 m high and 0.365 m wide from 0.197 x 0.097 m, centre of mass
+// 0.12 -> 0.063 m (see the report of issue 21); asserted is only that it ends higher and
+// narrower than the 30° column.
 TEST(Stability, FrictionAngleEighty) {
-  SandScene s;
-  s.materials = sandMaterial("unilateral_quartic", 1.0e6, 0.3, 80);
-  s.bodies = kColumnOnFloor;
-  Simulation<2> sim(world(), s.parse("sand-phi80"));
-  const Outcome o = runCase(sim, 2000, Limits{}, "friction angle 80");
-  ASSERT_TRUE(o.ok);
+  std::map<double, Outcome> runs;
+  for (double phi : {80.0, 30.0}) {
+    SandScene s;
+    s.materials = sandMaterial("unilateral_quartic", 1.0e6, 0.3, phi);
+    s.bodies = kColumnOnFloor;
+    Simulation<2> sim(world(), s.parse("sand-phi" + std::to_string(int(phi))));
+    runs[phi] = runCase(sim, 2000, Limits{}, phi > 45 ? "friction angle 80" : "friction angle 30 (for 80)");
+    ASSERT_TRUE(runs[phi].ok) << phi;
+  }
+  EXPECT_GT(runs[80].height(), runs[30].height() + 0.01) << "80° holds no steeper heap than 30°";
+  EXPECT_LT(runs[80].width(), runs[30].width() - 0.02);
+  EXPECT_GT(runs[80].centre[1], runs[30].centre[1] + 0.005);
+  EXPECT_NEAR(runs[80].centre[0], runs[80].firstCentre[0], 0.01) << "not symmetric";
 }
 
 // Very soft sand, mu = 1e2 Pa, lambda = 2e2 Pa (rho g H / mu = 31: it cannot hold its own weight
@@ -413,6 +487,10 @@ TEST(Stability, VerySoftSandMu1e2) {
   const Outcome o = runCase(sim, 2000, Limits{}, "mu = 1e2");
   ASSERT_TRUE(o.ok);
   EXPECT_GT(o.minY, 0.01);
+  // It cannot carry its weight: it slumps into a flat heap (measured: 0.061 m high from 0.197 m,
+  // centre of mass 0.12 -> 0.040 m).
+  EXPECT_LT(o.height(), 0.5 * o.firstHeight()) << "the soft column stood";
+  EXPECT_LT(o.centre[1], o.firstCentre[1] - 0.05);
 }
 
 // Very stiff sand, mu = lambda = 1e9 Pa: the P-wave speed is 1370 m/s, so the CFL step is ~3.6e-6 s;
@@ -434,6 +512,14 @@ TEST(Stability, VeryStiffSandMu1e9) {
   MPI_Comm_rank(world(), &rank);
   if (rank == 0) std::printf("mu = 1e9: first dt %.3g s, smallest dt %.3g s, linear CFL dt %.3g s\n", dt, dtMin, 0.5 * 0.01 / cP);
   ASSERT_TRUE(o.ok);
+  // The sticky floor stops the base at once, the cohesionless grains above keep coming and the
+  // column is crushed (measured after 0.031 s: base at 0.025 m as at the start, 0.167 m high from
+  // 0.197 m, centre of mass 2.2 cm lower where free fall would give 3.6 cm). A floor that did not
+  // hold would let it fall whole, its height unchanged.
+  const double t = sim.time(), fall = 1.0 * t + 0.5 * 9.81 * t * t;
+  EXPECT_NEAR(o.lo[1], o.firstLo[1], 0.5 * sim.scene().dx) << "the base did not stop at the floor";
+  EXPECT_LT(o.height(), o.firstHeight() - 0.01) << "the top did not come down onto the stopped base";
+  EXPECT_LT(o.firstCentre[1] - o.centre[1], 0.8 * fall) << "it fell as if there were no floor";
 }
 
 // A sand body touching the wall planes: it fills the lower-left corner from the planes (two cells in
@@ -446,6 +532,13 @@ TEST(Stability, BodyTouchingBoundaryLayer) {
   Simulation<2> sim(world(), s.parse("sand-edge"));
   const Outcome o = runCase(sim, 1000, Limits{}, "body at the domain edge");
   ASSERT_TRUE(o.ok);
+  // The walls hold it where it stands: its lower-left corner stays at the planes while it splashes
+  // out of the corner, and the impact takes most of its kinetic energy (measured: corner within
+  // 0.15 dx, kinetic 13 % of the initial).
+  const double dx = sim.scene().dx;
+  EXPECT_NEAR(o.lo[0], o.firstLo[0], 0.5 * dx);
+  EXPECT_NEAR(o.lo[1], o.firstLo[1], 0.5 * dx);
+  EXPECT_LT(o.last.kinetic, 0.3 * o.first.kinetic) << "the walls did not stop it";
 }
 
 // 3D: a sand cube (512 particles) dropped into a corner of the box with a sideways velocity.
@@ -457,6 +550,16 @@ TEST(Stability, SandCubeIntoCorner3D) {
   Simulation<3> sim(world(), s.parse("sand-3d"));
   const Outcome o = runCase(sim, 1000, Limits{}, "3D sand cube into a corner");
   ASSERT_TRUE(o.ok);
+  // It starts against the x and z wall planes: they hold it there while it falls onto the floor,
+  // spreads along it and comes to rest (measured: corner within 0.03 dx, centre 3.6 cm lower,
+  // 0.097 m wide from 0.07 m, kinetic 5e-5 of the initial).
+  const double dx = sim.scene().dx;
+  for (int a : {0, 2}) {
+    EXPECT_NEAR(o.lo[a], o.firstLo[a], 0.5 * dx) << "axis " << a;
+    EXPECT_GT(o.width(a), o.firstWidth(a) + 0.5 * dx) << "axis " << a << ": it did not spread";
+  }
+  EXPECT_LT(o.centre[1], o.firstCentre[1] - 0.02) << "it did not land";
+  EXPECT_LT(o.last.kinetic, 0.01 * o.first.kinetic) << "not at rest";
 }
 
 // A long run: 3000 steps (0.6 s) of a small sand pile (800 particles) falling, spreading and

@@ -1,9 +1,13 @@
 // caldera check's particle count and memory (particleBudget) against what a Simulation of the same
-// scene really holds: the exact particle count, and the doubles per particle over every field it
-// registers, for a plain elastic scene and a coupled one (sand with plasticity, heat with BDF2,
-// phase change: fields of the heat solver's own included), in 2D and 3D.
+// scene really holds: the exact particle count, and the doubles per particle against the fields
+// each effect needs, written out here by hand (docs/output.md), not taken from addSceneFields: a
+// plain elastic scene and a coupled one (sand with plasticity, heat with BDF2 and the affine
+// transfer, phase change: the heat solver's own fields included), in 2D and 3D.
 #include <gtest/gtest.h>
 #include <petscsys.h>
+
+#include <map>
+#include <string>
 
 #include "core/error.hpp"
 #include "sim/simulation.hpp"
@@ -30,6 +34,19 @@ std::string scene(int D, bool coupled) {
   return s;
 }
 
+// The fields a particle of the scene needs, with their components.
+std::map<std::string, int> expectedFields(int D, bool coupled) {
+  std::map<std::string, int> f = {{"id", 1},       {"material", 1}, {"mass", 1},         {"volume0", 1},
+                                  {"position", D}, {"velocity", D}, {"F", D * D},        {"C", D * D},
+                                  {"stress", D * D}, {"wave_speed", 1}};
+  if (coupled)
+    f.insert({{"plastic_strain", 1}, {"return_case", 1},       // sand
+              {"temperature", 1}, {"temperature_gradient", D}, // heat, affine transfer
+              {"temperature_previous", 1},                     // BDF2's history
+              {"latent_heat", 1}, {"liquid_fraction", 1}});    // phase change
+  return f;
+}
+
 template <int D>
 void expectBudgetMatches(bool coupled) {
   SCOPED_TRACE(scene(D, coupled));
@@ -37,12 +54,20 @@ void expectBudgetMatches(bool coupled) {
   const ParticleBudget b = particleBudget(s);
   Simulation<D> sim(PETSC_COMM_WORLD, s);
   EXPECT_EQ(b.particles, static_cast<std::uint64_t>(sim.totals().particles));
-  EXPECT_EQ(b.doubles_per_particle, sim.particles().doublesPerParticle());
+  std::map<std::string, int> held;
+  for (const Field& f : sim.particles().fields()) held[f.name] = f.components;
+  const std::map<std::string, int> expected = expectedFields(D, coupled);
+  EXPECT_EQ(held, expected);
+  int doubles = 0;
+  for (const auto& [name, components] : expected) doubles += components;
+  EXPECT_EQ(b.doubles_per_particle, doubles);  // caldera check's estimate
+  EXPECT_EQ(sim.particles().doublesPerParticle(), doubles);
   EXPECT_GT(b.particles, 100u);
 }
 
 TEST(SceneBudget, MatchesTheSimulationElastic2D) { expectBudgetMatches<2>(false); }
 TEST(SceneBudget, MatchesTheSimulationCoupled2D) { expectBudgetMatches<2>(true); }
+TEST(SceneBudget, MatchesTheSimulationElastic3D) { expectBudgetMatches<3>(false); }
 TEST(SceneBudget, MatchesTheSimulationCoupled3D) { expectBudgetMatches<3>(true); }
 
 TEST(SceneBudget, ABodyWithoutParticlesIsAnInputError) {
