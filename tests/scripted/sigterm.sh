@@ -3,10 +3,11 @@
 # checkpoint written to ..."; `caldera restart` from the checkpoint finishes the scene. Two deliveries:
 #  1. SIGTERM to mpirun. Open MPI 4.1's mpirun does not forward SIGTERM as such (it refuses it in
 #     ess_base_forward_signals): it terminates the job, sending SIGTERM to the ranks and SIGKILL
-#     about odls_base_sigkill_timeout (1 s) later - so the stop checkpoint must be written within
-#     ~1 s (raising the timeout delays the SIGTERM as well, measured) - and mpirun itself then exits
-#     1 whatever the ranks returned. Checked: the message, a complete checkpoint, the restart;
-#     mpirun's exit code is printed, not checked.
+#     odls_base_sigkill_timeout seconds later (default 1 s; a larger value delays the SIGTERM by as
+#     much, measured), and mpirun itself then exits 1 whatever the ranks returned. With the default
+#     a loaded machine could not always write the stop checkpoint in time; the test sets the
+#     timeout to $sigkill_after s, so the ranks have that long. Checked: the message, a complete
+#     checkpoint, the restart; mpirun's exit code is printed, not checked.
 #  2. SIGTERM to the rank processes (what a batch system does at the time limit): the same, and
 #     mpirun's exit code, which is then caldera's, must be 4 (stopped, checkpoint written).
 #  2b. SIGTERM twice to the ranks, the second while the stop checkpoint is written or the ranks
@@ -15,6 +16,7 @@
 # usage: bash sigterm.sh <caldera> <source-dir>
 source "$(dirname "$0")/../support/scripted.bash"
 frames=200
+sigkill_after=5  # s from mpirun's SIGTERM to the ranks to its SIGKILL (case 1)
 
 scene() {  # $1 = case directory
   sed -e 's|^time:.*|time: {end: 0.8, frames: '$frames', cfl: 0.5, dt_max: 2.0e-4}|' \
@@ -42,7 +44,7 @@ wait_for_frame() {  # $1 = case directory, $2 = pid to watch
 
 echo "=== 1. SIGTERM to mpirun"
 c=$work/to-mpirun; mkdir -p "$c"; scene "$c"
-"$mpirun" -n 2 "$caldera" run "$c/scene.yaml" > "$c/log" 2>&1 &
+"$mpirun" --mca odls_base_sigkill_timeout $sigkill_after -n 2 "$caldera" run "$c/scene.yaml" > "$c/log" 2>&1 &
 mpid=$!
 wait_for_frame "$c" $mpid
 kill -TERM $mpid
@@ -50,14 +52,7 @@ wait $mpid
 mrc=$?
 cat "$c/log"
 echo "mpirun exit $mrc (not checked: Open MPI 4.1's mpirun returns 1 after a SIGTERM of its own)"
-# Open MPI 4.1's mpirun SIGKILLs the ranks about 1 s after passing them the SIGTERM; on a loaded
-# machine that can land before the step and the checkpoint are done. Then only case 2 (what batch
-# systems do: signal the ranks) is asserted.
-if grep -q 'stopped by a signal' "$c/log"; then
-  check_stopped "$c"
-else
-  echo "WARNING: mpirun killed the ranks before the stop checkpoint was written (load); not asserted"
-fi
+check_stopped "$c"
 
 echo "=== 2. SIGTERM to the ranks"
 c=$work/to-ranks; mkdir -p "$c"; scene "$c"
