@@ -55,3 +55,6 @@ foreach(script ${scripts})
   set_tests_properties(scripted/${stem} PROPERTIES LABELS "scripted" TIMEOUT 300
                        ENVIRONMENT "${MPIEXEC_ENV}")
 endforeach()
+# The SIGTERM test runs a 200-frame scene four times and restarts three of them to the end: 10.7
+# min measured at a load average of 12 on 2 cores. Label slow (ctest -LE slow leaves it out).
+set_tests_properties(scripted/sigterm PROPERTIES LABELS "scripted;slow" TIMEOUT 1200)
