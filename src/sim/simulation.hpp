@@ -11,6 +11,7 @@
 #include "mechanics/momentum_integrator.hpp"
 #include "grid/particle_distribution.hpp"
 #include "core/stage_timers.hpp"
+#include "core/communicator.hpp"
 
 #include <iosfwd>
 #include <cstdint>
@@ -76,6 +77,8 @@ class Simulation {
   // A continued run, built from a checkpoint (as restore()); nothing is seeded. Collective.
   Simulation(MPI_Comm comm, const Scene& scene, const std::string& checkpoint);
   ~Simulation();
+  // Caldera's duplicate of the caller's communicator (MPI_ERRORS_RETURN, core/communicator.hpp).
+  MPI_Comm comm() const { return comm_; }
 
   // The largest stable dt (CFL with the current wave speed), capped by dt_max. Collective.
   // Throws NumericalError naming the step, the particle id and the field when any position,
@@ -166,6 +169,7 @@ class Simulation {
   void checkOptionsBeforeSteps();  // the heat solver built once, then no unread option of Caldera's
   bool firstSolvesDone() const;    // every solver has solved once (its solve-time options are read)
 
+  Communicator ownComm_;  // before comm_: comm_ is it
   MPI_Comm comm_;
   int rank_ = 0, size_ = 1;
   Scene scene_;
