@@ -162,8 +162,8 @@ Checkpoint<D> readCheckpoint(MPI_Comm comm, const std::string& path) {
       if (dimension != D)
         throw InputError(where + "written by a " + std::to_string(dimension) +
                          "D run, this run is " + std::to_string(D) + "D");
-      out.state.scene_hash = h5::readStringAttribute(file, "scene_hash", path);
-      if (h5::hasAttribute(file, "scene", path)) out.state.scene = h5::readStringAttribute(file, "scene", path);
+      out.scene.hash = h5::readStringAttribute(file, "scene_hash", path);
+      if (h5::hasAttribute(file, "scene", path)) out.scene.text = h5::readStringAttribute(file, "scene", path);
       out.state.time = h5::readDoubleAttribute(file, "time", path);
       out.state.step = static_cast<long>(h5::readIntAttribute(file, "step", path));
       out.state.dt = h5::readDoubleAttribute(file, "dt", path);

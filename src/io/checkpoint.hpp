@@ -25,16 +25,20 @@ struct CheckpointState {
   double dt = 0;
   int frame = 0;
   std::optional<HeatHistory> heat;  // scenes with heat: the group /heat (io/heat_checkpoint.hpp)
-  // Read back only: the scene file's text the run was started from, and its hash (checkpoints
-  // written before the text was kept have the hash alone).
-  std::optional<std::string> scene;
-  std::string scene_hash;
+};
+
+// The scene a checkpoint was written for: the file's text and its hash (checkpoints written before
+// the text was kept have the hash alone).
+struct SavedScene {
+  std::optional<std::string> text;
+  std::string hash;
 };
 
 template <int D>
 struct Checkpoint {
   Particles<D> particles;  // this rank's contiguous id block, sorted by id
   CheckpointState state;
+  SavedScene scene;
 };
 
 // FNV-1a 64 of the scene file's text, 16 lowercase hex digits.
@@ -50,7 +54,7 @@ void writeCheckpoint(MPI_Comm comm, const std::string& path, const Particles<D>&
 // Collective, any rank count. Rank r receives ids [r·N/P, (r+1)·N/P). Throws InputError naming
 // the path and the reason for: a missing file, a file that is not a Caldera checkpoint, a damaged
 // or truncated file (HDF5 cannot open it, a dataset is missing or has the wrong size), a format
-// version or dimension mismatch. Whether the scene may continue it is the caller's (state.scene).
+// version or dimension mismatch. Whether the scene may continue it is the caller's (scene).
 template <int D>
 Checkpoint<D> readCheckpoint(MPI_Comm comm, const std::string& path);
 

@@ -16,22 +16,23 @@ std::string Continuation::describe() const {
   return s + "(accepted)";
 }
 
-Continuation continuation(const std::string& checkpoint, const CheckpointState& saved, const Scene& scene) {
+Continuation continuation(const std::string& checkpoint, const SavedScene& saved, const CheckpointState& state,
+                          const Scene& scene) {
   const std::string where = "checkpoint " + checkpoint + ": ";
   Continuation k;
   const std::string hash = hashScene(scene.text);
-  if (!saved.scene) {  // written before checkpoints kept their scene: only the same file continues it
-    if (saved.scene_hash != hash)
-      throw InputError(where + "written for a different scene (checkpoint scene hash " + saved.scene_hash +
+  if (!saved.text) {  // written before checkpoints kept their scene: only the same file continues it
+    if (saved.hash != hash)
+      throw InputError(where + "written for a different scene (checkpoint scene hash " + saved.hash +
                        ", this scene's hash " + hash + "); it predates checkpoints that keep their scene, so "
                        "only the unchanged scene file can continue it");
     return k;
   }
-  k.text_changed = *saved.scene != scene.text;
+  k.text_changed = *saved.text != scene.text;
   if (!k.text_changed) return k;
   std::ostringstream refused;
   bool timing = false;
-  for (SceneChange& c : sceneChanges(*saved.scene, scene.text)) {
+  for (SceneChange& c : sceneChanges(*saved.text, scene.text)) {
     if (!c.refusal.empty())
       refused << "\n  " << c.key << ": " << c.before << " -> " << c.after << ": " << c.refusal;
     else
@@ -47,7 +48,7 @@ Continuation continuation(const std::string& checkpoint, const CheckpointState& 
   // spacing, to a later end.
   Scene before;
   try {
-    before = parseScene(*saved.scene, scene.file);
+    before = parseScene(*saved.text, scene.file);
   } catch (const InputError& e) {
     throw InputError(where + "the scene it was written for no longer reads (" + e.what() + ")");
   }
@@ -63,8 +64,8 @@ Continuation continuation(const std::string& checkpoint, const CheckpointState& 
     os << ")";
     throw InputError(os.str());
   }
-  if (scene.end_time <= saved.time * (1 + 1e-12)) {
-    os << "time.end " << scene.end_time << " s is not after the checkpoint's time " << saved.time << " s";
+  if (scene.end_time <= state.time * (1 + 1e-12)) {
+    os << "time.end " << scene.end_time << " s is not after the checkpoint's time " << state.time << " s";
     throw InputError(os.str());
   }
   return k;

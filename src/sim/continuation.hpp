@@ -18,6 +18,7 @@ struct Continuation {
 
 // Throws InputError naming the checkpoint, every key the saved state forbids to change (with why),
 // a frame spacing other than the saved run's, and an end time not after the checkpoint's time.
-Continuation continuation(const std::string& checkpoint, const CheckpointState& saved, const Scene& scene);
+Continuation continuation(const std::string& checkpoint, const SavedScene& saved, const CheckpointState& state,
+                          const Scene& scene);
 
 }  // namespace caldera

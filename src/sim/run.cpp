@@ -43,7 +43,7 @@ void Simulation<D>::checkpoint(const std::string& path) const {
 template <int D>
 void Simulation<D>::restore(const std::string& path) {
   Checkpoint<D> c = readCheckpoint<D>(comm_, path);
-  const Continuation changes = continuation(path, c.state, scene_);  // the same on every rank
+  const Continuation changes = continuation(path, c.scene, c.state, scene_);  // the same on every rank
   const auto& mine = P_.fields();
   const auto& theirs = c.particles.fields();
   bool same = mine.size() == theirs.size();

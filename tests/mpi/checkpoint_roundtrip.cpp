@@ -73,7 +73,7 @@ void expectParticles(const Particles<D>& got, Index begin, Index end) {
   }
 }
 
-const CheckpointState kState{1.0 / 3.0, 1234, 2.5e-4, 17};
+const CheckpointState kState{1.0 / 3.0, 1234, 2.5e-4, 17, std::nullopt};
 
 void expectState(const CheckpointState& s) {
   EXPECT_EQ(s.time, kState.time);
@@ -188,9 +188,9 @@ TEST(Checkpoint, KeepsItsSceneTextAndHash) {
   const std::string path = "checkpoint_scene.h5";
   writeDistributed<2>(path, 100);
   const Checkpoint<2> c = readCheckpoint<2>(MPI_COMM_WORLD, path);
-  ASSERT_TRUE(c.state.scene.has_value());
-  EXPECT_EQ(*c.state.scene, kScene);
-  EXPECT_EQ(c.state.scene_hash, hashScene(kScene));
+  ASSERT_TRUE(c.scene.text.has_value());
+  EXPECT_EQ(*c.scene.text, kScene);
+  EXPECT_EQ(c.scene.hash, hashScene(kScene));
 }
 
 TEST(Checkpoint, MissingForeignVersionAndDimensionAreRefused) {
