@@ -35,18 +35,15 @@ grep -q '^  materials\[0\].density: 1600 -> 2000: ' "$work/other.log" || fail "t
 [ "$(md5sum < "$work/a/checkpoint.h5")" = "$sum" ] || fail "a refused restart changed the checkpoint"
 
 # 3. Another frame spacing (0.05 / 4 = 0.0125 s), and an end before the checkpoint.
-scene "$work/spacing.yaml" 0.05 4 "$work/a"
-"$caldera" restart "$work/spacing.yaml" > "$work/spacing.log" 2>&1
-code=$?
-cat "$work/spacing.log"
-[ $code -eq 2 ] && grep -q 'every 0.0125 s; the checkpoint.s run wrote one every 0.01 s.*time.frames 5 with time.end 0.05' "$work/spacing.log" ||
-  fail "another frame spacing: exit $code, or the message does not say what to write"
-scene "$work/early.yaml" 0.01 1 "$work/a"
-"$caldera" restart "$work/early.yaml" > "$work/early.log" 2>&1
-code=$?
-cat "$work/early.log"
-[ $code -eq 2 ] && grep -q 'time.end 0.01 s is not after the checkpoint.s time 0.02 s' "$work/early.log" ||
-  fail "an end before the checkpoint: exit $code"
+refused() {  # <what> <end> <frames> <message>: the restart exits 2 saying <message>
+  scene "$work/refused.yaml" "$2" "$3" "$work/a"
+  "$caldera" restart "$work/refused.yaml" > "$work/refused.log" 2>&1
+  local code=$?
+  cat "$work/refused.log"
+  [ $code -eq 2 ] && grep -q "$4" "$work/refused.log" || fail "$1: exit $code, or the message does not say what to write"
+}
+refused "another frame spacing" 0.05 4 'every 0.0125 s; the checkpoint.s run wrote one every 0.01 s.*time.frames 5 with time.end 0.05'
+refused "an end before the checkpoint" 0.01 1 'time.end 0.01 s is not after the checkpoint.s time 0.02 s'
 
 # 1. Extended: accepted, listed, and the same frames as one run.
 scene "$work/short.yaml" 0.04 4 "$work/a" "# extended to 0.04 s"
