@@ -14,6 +14,7 @@
 // Exit codes: 0 ok, 1 failure, 2 bad input (nothing written), 3 numerical trouble, 4 stopped by a
 // signal with its checkpoint written.
 #include "core/error.hpp"
+#include "core/isa.hpp"
 #include "core/petsc_check.hpp"
 #include "io/earlier_frames.hpp"
 #include "io/output_lock.hpp"
@@ -166,6 +167,7 @@ int main(int argc, char** argv) {
   int code = kExitOk;
   try {
     if (command != "check") installStopHandlers();  // also honoured while seeding (exit 4, nothing written)
+    activeIsa();  // a CALDERA_ISA this CPU cannot run is an input error before anything starts
     const Scene scene = loadScene(path);  // every rank validates; nothing is written on error
     // Before anything is seeded or allocated (a scene of 1e11 particles would hang the set-up).
     const MemoryEstimate estimate = estimateMemory(scene);
@@ -182,6 +184,7 @@ int main(int argc, char** argv) {
       if (rank == 0) {
         std::cout << describe(scene);
         printEstimate(scene, estimate);
+        std::cout << "vector kernels: " << isaName(activeIsa()) << " (this CPU runs " << isaName(hostIsa()) << ")\n";
         if (earlier > 0)
           std::cout << "output: run --overwrite will first remove " << earlier << " file(s) of an earlier run in "
                     << scene.output_directory << "\n";

@@ -21,6 +21,10 @@ install(FILES ${PROJECT_BINARY_DIR}/CalderaConfig.cmake ${PROJECT_BINARY_DIR}/Ca
 
 # caldera.pc names the prefix given at configure time; `cmake --install --prefix P` elsewhere
 # rewrites it to P (install(CODE) sees the prefix of the install, not of the configure).
+set(CALDERA_PC_DEFINES "")  # the Eigen alignment of the portable build (CMakeLists.txt)
+if(CALDERA_EIGEN_ALIGN)
+  set(CALDERA_PC_DEFINES "-D${CALDERA_EIGEN_ALIGN} ")
+endif()
 configure_file(cmake/caldera.pc.in ${PROJECT_BINARY_DIR}/caldera.pc.in @ONLY)
 install(CODE "
   file(READ \"${PROJECT_BINARY_DIR}/caldera.pc.in\" pc)

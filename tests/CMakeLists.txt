@@ -52,6 +52,15 @@ file(GLOB scripts CONFIGURE_DEPENDS scripted/*.sh)
 foreach(script ${scripts})
   get_filename_component(stem ${script} NAME_WE)
   add_test(NAME scripted/${stem} COMMAND bash ${script} $<TARGET_FILE:caldera> ${PROJECT_SOURCE_DIR})
-  set_tests_properties(scripted/${stem} PROPERTIES LABELS "scripted" TIMEOUT 300
+  set_tests_properties(scripted/${stem} PROPERTIES LABELS "scripted" TIMEOUT 300 SKIP_RETURN_CODE 77
                        ENVIRONMENT "${MPIEXEC_ENV}")
+endforeach()
+
+# The portable build's kernel objects share no symbol with the rest (tests/isa_symbols.sh).
+foreach(level avx2 avx512)
+  if(TARGET caldera_isa_${level})
+    add_test(NAME unit/isa_symbols_${level} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/isa_symbols.sh ${level}
+             $<TARGET_OBJECTS:caldera_isa_${level}>)
+    set_tests_properties(unit/isa_symbols_${level} PROPERTIES LABELS unit TIMEOUT 60)
+  endif()
 endforeach()

@@ -6,12 +6,16 @@
 
 namespace caldera {
 
+// The destructors are defined in error.cpp, so that the vtables are emitted there only, not in
+// every file (the kernel files of another instruction set must not provide them: core/isa.hpp).
 struct InputError : std::runtime_error {
   using std::runtime_error::runtime_error;
+  ~InputError() override;
 };
 
 struct NumericalError : std::runtime_error {
   using std::runtime_error::runtime_error;
+  ~NumericalError() override;
 };
 
 // Exit codes of the command-line tools (documented in README.md).

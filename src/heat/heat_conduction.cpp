@@ -152,7 +152,7 @@ struct HeatConduction<D>::Impl {
       estimateAffineGradients<D, K>(g, particleView(), geo.M, geo.state, tp, P.template as<Vec<D>>(gradT), work);
     const Vec<D>* gp = gradT >= 0 ? P.template as<Vec<D>>(gradT) : nullptr;
     const std::array<double, 2> bounds = temperatureBounds(comm, setup.heat, setup.walls, geo.np, geo.mc.data(), tp);
-    energyToGrid<D, K>(g, particleView(), tp, persistent ? particleLast.data() : nullptr, gp,
+    heatKernels<D, K>().energyToGrid(g, particleView(), tp, persistent ? particleLast.data() : nullptr, gp,
                        historyFromParticles ? tprev : nullptr, work);
     theta.assign(geo.L, 0.0);
     std::vector<double> thetaPrev(bdf2 ? geo.O : 0);
@@ -215,7 +215,7 @@ struct HeatConduction<D>::Impl {
     g.copyOwnersToGhosts(work.data(), 2);
 
     const std::vector<double> start = cVaries ? std::vector<double>(tp, tp + geo.np) : std::vector<double>();
-    temperatureToParticles<D, K>(g, particleView(), geo.state, work.data(), flipWeight, tp,
+    heatKernels<D, K>().temperatureToParticles(g, particleView(), geo.state, work.data(), flipWeight, tp,
                                  Tprev >= 0 ? P.data(Tprev) : nullptr, gradT >= 0 ? P.template as<Vec<D>>(gradT) : nullptr);
     rep.clipped = cVaries ? limitEnthalpies<K>(g, start, bounds, tp)
                           : limitTemperatures<D, K>(comm, g, xp, block, geo.np, geo.mc.data(), geo.fixedT.data(), bounds[0],

@@ -8,6 +8,7 @@
 #include "grid/block_grid.hpp"
 #include "heat/heat_coefficients.hpp"
 #include "heat/heat_conduction.hpp"
+#include "heat/heat_kernels.hpp"
 #include "heat/heat_operator.hpp"
 #include "heat/heat_stencil.hpp"
 #include "heat/heat_stiffness.hpp"
@@ -63,7 +64,7 @@ struct HeatGeometry {
   // H in on local nodes (in valid on ghosts; out summed onto owners).
   template <class K>
   void applyH(const Vec<D>* x, const double* in, double* out) const {
-    applyConductivity<D, K>(*grid, particles(x), kv.data(), state, in, out);
+    heatKernels<D, K>().applyConductivity(*grid, particles(x), kv.data(), state, in, out);
   }
 
   // Global lattice index of local node i, i + n_x (j + n_y k): independent of the rank count.
@@ -217,7 +218,7 @@ struct HeatGeometry {
       work2.assign(L, 0.0);
       for (std::size_t i = 0; i < L; ++i)
         if (state[i] == kPrescribed) work2[i] = prescribed[i];
-      applyConductivity<D, K>(g, particles(xp), kv.data(), state, work2.data(), work.data());
+      heatKernels<D, K>().applyConductivity(g, particles(xp), kv.data(), state, work2.data(), work.data());
       for (std::size_t i = 0; i < O; ++i) lift[i] = state[i] == kFree ? work[i] : 0.0;
     }
     built = true;

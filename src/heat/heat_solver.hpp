@@ -72,7 +72,7 @@ class HeatSolver {
     const PetscInt nLocal = g.nLocal, nGlobal = g.nGlobal, first = g.first;
     std::vector<PetscInt> I, J;
     std::vector<PetscScalar> V;
-    conductivityEntries<D, K>(*g.grid, g.particles(P.template as<Vec<D>>(P.x)), g.kv.data(), g.state, g.gid, I, J, V);
+    heatKernels<D, K>().conductivityEntries(*g.grid, g.particles(P.template as<Vec<D>>(P.x)), g.kv.data(), g.state, g.gid, I, J, V);
     nH = I.size();
     for (PetscInt k = 0; k < nLocal; ++k) {
       I.push_back(first + k);

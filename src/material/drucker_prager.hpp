@@ -25,21 +25,15 @@ struct MuOfI : MuOfIParameters {
     return (mu_2 - mu_s) * I_0 / (s * s);
   }
   // Throws InputError unless 0 <= μ_s <= μ_2, I_0 > 0, d > 0 and ρ_s > 0 (all finite).
-  void validate() const {
-    const auto finite = [](double v) { return std::isfinite(v); };
-    if (!(finite(mu_s) && mu_s >= 0)) throw InputError("mu_s must be a finite number >= 0, got " + std::to_string(mu_s));
-    if (!(finite(mu_2) && mu_2 >= mu_s))
-      throw InputError("mu_2 must be finite and >= mu_s (" + std::to_string(mu_s) + "), got " + std::to_string(mu_2));
-    if (!(finite(I_0) && I_0 > 0)) throw InputError("I_0 must be a finite number > 0, got " + std::to_string(I_0));
-    if (!(finite(grain_diameter) && grain_diameter > 0))
-      throw InputError("grain_diameter must be a finite number > 0, got " + std::to_string(grain_diameter));
-    if (!(finite(grain_density) && grain_density > 0))
-      throw InputError("grain_density must be a finite number > 0, got " + std::to_string(grain_density));
-  }
+  void validate() const;  // drucker_prager.cpp: the messages stay out of the kernels (core/isa.hpp)
 };
 
 // α of a friction coefficient μ in dimension D: τ_xy/p = μ in simple shear.
 inline double alphaOfMu(double mu, int dim) { return std::sqrt(2.0) * mu / dim; }
+
+// InputError naming the value (drucker_prager.cpp).
+[[noreturn]] void throwBadFrictionAngle(double degrees);
+[[noreturn]] void throwBadAlpha(double alpha);
 
 struct DruckerPrager {
   double alpha = 0;
@@ -54,8 +48,7 @@ struct DruckerPrager {
   //   inscribed:   tangent to its faces, α = √(2/3)·s/√(3 + s²).
   // The dimension decides which make sense (frictionMatchNames(d)); that is the caller's check.
   static DruckerPrager fromFrictionAngle(double degrees, FrictionMatch match) {
-    if (!(std::isfinite(degrees) && degrees >= 0 && degrees < 90))
-      throw InputError("friction angle must be in [0, 90) degrees, got " + std::to_string(degrees));
+    if (!(std::isfinite(degrees) && degrees >= 0 && degrees < 90)) throwBadFrictionAngle(degrees);
     const double s = std::sin(degrees * M_PI / 180.0);
     switch (match) {
       case FrictionMatch::PlaneStrain: return {s / std::sqrt(2.0), std::nullopt};
@@ -69,8 +62,7 @@ struct DruckerPrager {
     return {alphaOfMu(law.mu_s, dim), law};
   }
   static DruckerPrager fromAlpha(double alpha) {
-    if (!(std::isfinite(alpha) && alpha >= 0))
-      throw InputError("alpha must be a finite number >= 0, got " + std::to_string(alpha));
+    if (!(std::isfinite(alpha) && alpha >= 0)) throwBadAlpha(alpha);
     return {alpha, std::nullopt};
   }
 

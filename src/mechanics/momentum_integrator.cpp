@@ -1,6 +1,7 @@
 #include "mechanics/momentum_integrator.hpp"
 
 #include "mechanics/backward_euler.hpp"
+#include "mechanics/momentum_kernels.hpp"
 #include "physics/grid_velocity.hpp"
 
 #include <iostream>
@@ -24,30 +25,28 @@ MomentumIntegrator<D>::~MomentumIntegrator() = default;
 
 template <int D>
 void MomentumIntegrator<D>::toGrid(const Particles<D>& P, double dt) {
-  withKernel(static_cast<int>(scene_.kernel), [&](auto kernel) {
-    using Kernel = decltype(kernel);
-    momentum_.assign(grid_.localNodes() * (D + 1), 0.0);
+  const int order = static_cast<int>(scene_.kernel);
+  momentum_.assign(grid_.localNodes() * (D + 1), 0.0);
+  {
+    // The implicit step takes the stress from the solve: its P2G carries momentum only.
+    auto t = timers_.scope(Stage::P2G);
+    momentumKernels<D>().momentumToGrid(order, grid_, P, fields_, implicit_ ? 0.0 : dt, momentum_.data());
+  }
+  {
+    auto t = timers_.scope(Stage::Halo);
+    grid_.sumGhostsToOwners(momentum_.data(), D + 1);
+  }
+  if (scene_.flip_blend > 0) {  // v^n for G2P's FLIP part, ghosts included
+    previous_.assign(momentum_.size(), 0.0);
     {
-      // The implicit step takes the stress from the solve: its P2G carries momentum only.
       auto t = timers_.scope(Stage::P2G);
-      transferMomentumToGrid<D, Kernel>(grid_, P, fields_, implicit_ ? 0.0 : dt, momentum_.data());
+      momentumKernels<D>().velocityToGrid(order, grid_, P, fields_, previous_.data());
     }
-    {
-      auto t = timers_.scope(Stage::Halo);
-      grid_.sumGhostsToOwners(momentum_.data(), D + 1);
-    }
-    if (scene_.flip_blend > 0) {  // v^n for G2P's FLIP part, ghosts included
-      previous_.assign(momentum_.size(), 0.0);
-      {
-        auto t = timers_.scope(Stage::P2G);
-        transferVelocityToGrid<D, Kernel>(grid_, P, fields_, previous_.data());
-      }
-      auto t = timers_.scope(Stage::Halo);
-      grid_.sumGhostsToOwners(previous_.data(), D + 1);
-      velocityFromMomentum<D>(grid_, previous_.data());
-      grid_.copyOwnersToGhosts(previous_.data(), D + 1);
-    }
-  });
+    auto t = timers_.scope(Stage::Halo);
+    grid_.sumGhostsToOwners(previous_.data(), D + 1);
+    velocityFromMomentum<D>(grid_, previous_.data());
+    grid_.copyOwnersToGhosts(previous_.data(), D + 1);
+  }
 }
 
 template <int D>
@@ -90,10 +89,9 @@ void MomentumIntegrator<D>::toParticles(Particles<D>& P, double dt) {
       grid_.copyOwnersToGhosts(remapped_.data(), D + 1);
       gradientNodes = remapped_.data();
     }
-    const auto c = response_.update(P, dt, [&](auto& update) {
-      transferVelocityToParticles<D, Kernel>(grid_, P, fields_, dt, momentum_.data(), gradientNodes,
-                                             FlipPart{scene_.flip_blend, previous_.data()}, update);
-    });
+    const auto c = momentumKernels<D>().toParticles(static_cast<int>(scene_.kernel), grid_, P, fields_, dt,
+                                                    momentum_.data(), gradientNodes,
+                                                    FlipPart{scene_.flip_blend, previous_.data()}, response_);
     if (response_.sand()) timers_.countWithin(Stage::Plasticity, Stage::G2P, c.plasticity);
     timers_.countWithin(Stage::Stress, Stage::G2P, c.stress);
   });

@@ -1,7 +1,9 @@
 #include "sim/simulation.hpp"
+
 #include "sim/step_sizes.hpp"
 
 #include "core/error.hpp"
+#include "core/isa.hpp"
 #include "core/petsc_check.hpp"
 #include "grid/particle_order.hpp"
 #include "io/checkpoint.hpp"
@@ -623,7 +625,8 @@ std::string Simulation<D>::summary() const {
        << "\n";
   const double stepSeconds = total - worst[static_cast<int>(Stage::Output)];
   os << std::defaultfloat << std::setprecision(4) << "steps " << step_ << ", particle-steps " << totalPs
-     << ", particle-steps/s " << (stepSeconds > 0 ? totalPs / stepSeconds : 0) << " (" << size_ << " rank(s))\n";
+     << ", particle-steps/s " << (stepSeconds > 0 ? totalPs / stepSeconds : 0) << " (" << size_ << " rank(s), "
+     << isaName(activeIsa()) << " kernels)\n";
   if (heat_) {
     os << "heat: " << heatSolves_ << " solves";
     if (mechanics_)

@@ -1,0 +1,8 @@
+#include "core/error.hpp"
+
+namespace caldera {
+
+InputError::~InputError() = default;
+NumericalError::~NumericalError() = default;
+
+}  // namespace caldera

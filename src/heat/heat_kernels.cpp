@@ -1,0 +1,28 @@
+#include "heat/heat_kernels.hpp"
+
+#include "core/isa.hpp"
+
+namespace caldera {
+
+template <int D, class K>
+const HeatKernels<D, K>& heatKernels() {
+  static const HeatKernels<D, K> table = [] {
+    switch (activeIsa()) {
+#ifndef CALDERA_NATIVE_BUILD
+      case Isa::Avx512: return isa_avx512::heatKernels<D, K>();
+      case Isa::Avx2: return isa_avx2::heatKernels<D, K>();
+#endif
+      default: return isa_default::heatKernels<D, K>();  // a native build compiles only this one
+    }
+  }();
+  return table;
+}
+
+template const HeatKernels<2, BSpline<1>>& heatKernels<2, BSpline<1>>();
+template const HeatKernels<2, BSpline<2>>& heatKernels<2, BSpline<2>>();
+template const HeatKernels<2, BSpline<3>>& heatKernels<2, BSpline<3>>();
+template const HeatKernels<3, BSpline<1>>& heatKernels<3, BSpline<1>>();
+template const HeatKernels<3, BSpline<2>>& heatKernels<3, BSpline<2>>();
+template const HeatKernels<3, BSpline<3>>& heatKernels<3, BSpline<3>>();
+
+}  // namespace caldera
