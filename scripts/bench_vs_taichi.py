@@ -36,7 +36,7 @@ def caldera(binary):
     out = subprocess.run([binary, "-scene", "column", "-model", a.model, "-n", str(a.grid), "-steps", str(a.steps)],
                          env=env, check=True, capture_output=True, text=True).stdout
     kernels = re.search(r"rank\(s\), (\w+) kernels\)", out)
-    return float(re.search(r"particle-steps/s\s+([0-9.e+]+)", out).group(1)), kernels.group(1) if kernels else "?"
+    return float(re.search(r"particle-steps/s\s+([0-9.e+]+)", out).group(1)), kernels.group(1) if kernels else "(kernels not named: an older build)"
 
 
 def cpu():

@@ -60,7 +60,7 @@ endforeach()
 foreach(level avx2 avx512)
   if(TARGET caldera_isa_${level})
     add_test(NAME unit/isa_symbols_${level} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/isa_symbols.sh ${level}
-             $<TARGET_OBJECTS:caldera_isa_${level}>)
+             "$<TARGET_OBJECTS:caldera_isa_${level}>" COMMAND_EXPAND_LISTS)
     set_tests_properties(unit/isa_symbols_${level} PROPERTIES LABELS unit TIMEOUT 60)
   endif()
 endforeach()
