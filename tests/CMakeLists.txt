@@ -58,7 +58,7 @@ endforeach()
 
 # The portable build's kernel objects share no symbol with the rest (tests/isa_symbols.sh).
 foreach(level avx2 avx512)
-  if(TARGET caldera_isa_${level})
+  if(TARGET caldera_isa_${level} AND NOT CALDERA_SANITIZE)  # sanitizers add their own symbols
     add_test(NAME unit/isa_symbols_${level} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/isa_symbols.sh ${level}
              "$<TARGET_OBJECTS:caldera_isa_${level}>" COMMAND_EXPAND_LISTS)
     set_tests_properties(unit/isa_symbols_${level} PROPERTIES LABELS unit TIMEOUT 60)
