@@ -1,12 +1,14 @@
 #!/usr/bin/env bash
-# Configures and builds Caldera. Usage: scripts/build.sh [release|debug-sanitize]
+# Configures and builds Caldera. Usage: [CALDERA_NATIVE=ON] scripts/build.sh [release|debug-sanitize]
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 variant=${1:-release}
 case "$variant" in
-  release) dir=$root/build; flags=(-DCMAKE_BUILD_TYPE=Release) ;;
+  # Portable unless CALDERA_NATIVE=ON is in the environment (passed every time, so that a build
+  # folder configured native before the portable default does not stay native).
+  release) dir=$root/build; flags=(-DCMAKE_BUILD_TYPE=Release "-DCALDERA_NATIVE=${CALDERA_NATIVE:-OFF}") ;;
   # Debug (asserts on) at -O1: the sanitizers stay exact and the tests run in minutes, not hours.
-  debug-sanitize) dir=$root/build-asan; flags=(-DCMAKE_BUILD_TYPE=Debug "-DCMAKE_CXX_FLAGS_DEBUG=-g -O1" -DCALDERA_SANITIZE=ON) ;;
+  debug-sanitize) dir=$root/build-asan; flags=(-DCMAKE_BUILD_TYPE=Debug "-DCMAKE_CXX_FLAGS_DEBUG=-g -O1" -DCALDERA_SANITIZE=ON "-DCALDERA_NATIVE=${CALDERA_NATIVE:-OFF}") ;;
   *) echo "scripts/build.sh: unknown variant '$variant' (allowed: release, debug-sanitize)" >&2; exit 2 ;;
 esac
 export CCACHE_BASEDIR=${CCACHE_BASEDIR:-$root}  # worktrees of one repository share cache hits
