@@ -1,6 +1,7 @@
 // What a Simulation reports: the conserved totals and energies, and the summary after a run.
 #include "sim/simulation.hpp"
 
+#include "core/isa.hpp"
 #include "core/petsc_check.hpp"
 #include "io/output.hpp"
 #include "physics/thermomechanics.hpp"
@@ -96,7 +97,8 @@ std::string Simulation<D>::summary() const {
   const double stepSeconds = total - worst[static_cast<int>(Stage::Output)];
   // This run's counts (its timers and particle-steps start at its set-up), and a restart's total.
   os << std::defaultfloat << std::setprecision(4) << "steps " << step_ - runStartStep_ << ", particle-steps " << totalPs
-     << ", particle-steps/s " << (stepSeconds > 0 ? totalPs / stepSeconds : 0) << " (" << size_ << " rank(s))";
+     << ", particle-steps/s " << (stepSeconds > 0 ? totalPs / stepSeconds : 0) << " (" << size_ << " rank(s), "
+     << isaName(activeIsa()) << " kernels)";
   if (runStartStep_ > 0) os << "; this run, restarted at step " << runStartStep_ << " (" << step_ << " since t = 0)";
   os << "\n";
   if (heat_) {
