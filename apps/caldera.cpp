@@ -63,7 +63,7 @@ const char* kUsage =
 // Particle count and memory from the fields the Simulation registers (no seeding, no allocation).
 void printEstimate(const Scene& s, const MemoryEstimate& e) {
   const ParticleBudget b = particleBudget(s);
-  const double bytes = 8.0 * b.doubles_per_particle;
+  const double bytes = 8.0 * b.words_per_particle;
   std::cout << "particles: " << b.particles << "\n"
             << "memory (estimate): " << bytes << " bytes per particle, " << std::setprecision(3)
             << b.particles * bytes / 1048576.0 << " MiB of particle state; the whole run about " << e.describe()

@@ -81,7 +81,7 @@ int main(int argc, char** argv) {
                 << "  particle-steps/s        " << ps / seconds << "\n"
                 << "  particle-steps/s/rank   " << ps / seconds / size << "\n"
                 << "  seconds per step        " << seconds / steps << "\n"
-                << "  particle state          " << sim.particles().doublesPerParticle() * 8 << " bytes/particle\n"
+                << "  particle state          " << sim.particles().wordsPerParticle() * 8 << " bytes/particle\n"
                 << "  grid rebuilds           " << sim.gridRebuilds() << " (constructor and " << steps + 1 << " steps)\n";
       std::cout << sim.summary();
     } else {

@@ -70,10 +70,10 @@ int main(int argc, char** argv) {
     std::vector<Index> ids;
     for (Index k = rank; k < total; k += size) ids.push_back(all[k]);
     p.resize(ids.size());
-    double* id = p.data(p.id);
-    for (std::size_t q = 0; q < ids.size(); ++q) id[q] = static_cast<double>(ids[q]);
+    std::int64_t* id = p.integers(p.id);
+    for (std::size_t q = 0; q < ids.size(); ++q) id[q] = static_cast<std::int64_t>(ids[q]);
   }
-  const double bytes = double(total) * p.doublesPerParticle() * 8;
+  const double bytes = double(total) * p.wordsPerParticle() * 8;
 
   FrameWriter<3> writer(PETSC_COMM_WORLD, dirName);
   for (PetscInt r = 0; r < repeat; ++r) {

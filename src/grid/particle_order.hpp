@@ -18,8 +18,8 @@ namespace caldera {
 template <int D>
 void sortCanonically(const BlockGrid<D>& grid, Particles<D>& P, int width) {
   const Vec<D>* x = P.template as<Vec<D>>(P.x);
-  const double* id = P.data(P.id);
-  std::vector<std::pair<BlockKey, double>> key(P.size());
+  const std::int64_t* id = P.integers(P.id);
+  std::vector<std::pair<BlockKey, std::int64_t>> key(P.size());
   bool sorted = true;
   for (std::size_t p = 0; p < P.size(); ++p) {
     key[p] = {grid.blockOf(grid.baseNode(x[p], width)), id[p]};

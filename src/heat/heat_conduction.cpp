@@ -100,7 +100,7 @@ struct HeatConduction<D>::Impl {
     if (integrator == HeatIntegrator::BDF2) Tprev = P.add("temperature_previous", 1, FieldKind::Real, "K");
   }
 
-  int material(std::size_t p) const { return static_cast<int>(P.data(P.material)[p]); }
+  int material(std::size_t p) const { return static_cast<int>(P.integers(P.material)[p]); }
 
   // ---------------------------------------------------------------------------------------------
   // Geometry: thermal mass, node states, numbering, operator.

@@ -89,7 +89,7 @@ struct HeatGeometry {
     const double* V0 = P.data(P.volume0);
     const Mat<D>* Fp = F >= 0 ? P.template as<Mat<D>>(F) : nullptr;
     const double* tp = P.data(T);
-    const double* material = P.data(P.material);
+    const std::int64_t* material = P.integers(P.material);
     hblock = stencilBlocks<D>(g, xp, np, gridWidth, K::width);
     const int* block = hblock.data();
 

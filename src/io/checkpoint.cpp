@@ -199,22 +199,18 @@ Checkpoint<D> readCheckpoint(MPI_Comm comm, const std::string& path) {
         if (h5::shape(dset, path) != expected)
           throw InputError(where + "dataset " + name + " has the wrong size (damaged file)");
         if (p.size() != n) p.resize(n);
-        std::vector<double> values(n * components);
         if (fk == FieldKind::Integer) {
-          std::vector<std::int64_t> ints(n * components);
-          h5::readRows(dset, block.begin, n, ints.data(), path);
-          for (std::size_t k = 0; k < ints.size(); ++k) values[k] = static_cast<double>(ints[k]);
-        } else {
+          h5::readRows(dset, block.begin, n, p.integers(f), path);
+        } else if (layout.tensor) {  // file row-major F[p][i][j] -> Eigen column-major
+          std::vector<double> values(n * components);
           h5::readRows(dset, block.begin, n, values.data(), path);
-        }
-        double* dst = p.data(f);
-        if (layout.tensor) {  // file row-major F[p][i][j] -> Eigen column-major
+          double* dst = p.data(f);
           for (std::size_t q = 0; q < n; ++q)
             for (int i = 0; i < D; ++i)
               for (int j = 0; j < D; ++j)
                 dst[q * components + i + j * D] = values[q * components + i * D + j];
         } else {
-          std::copy(values.begin(), values.end(), dst);
+          h5::readRows(dset, block.begin, n, p.data(f), path);
         }
       }
       for (const char* core : {"id", "material", "mass", "volume0", "position", "velocity"}) {
@@ -226,9 +222,9 @@ Checkpoint<D> readCheckpoint(MPI_Comm comm, const std::string& path) {
       group.reset();
       if (h5::exists(file, "heat", path)) out.state.heat = readHeatHistory(comm, file, path);
       file.close(path, "file");  // collective: before any rank-local check can throw
-      const double* ids = p.data(p.id);
+      const std::int64_t* ids = p.integers(p.id);
       for (std::size_t q = 0; q < n; ++q)
-        if (ids[q] != static_cast<double>(block.begin + Index(q)))
+        if (ids[q] != block.begin + Index(q))
           throw InputError(where + "particle ids are not stored in order (damaged file)");
     } catch (const InputError&) {
       throw;
@@ -243,10 +239,10 @@ template <int D>
 void checkRestoredState(MPI_Comm comm, const std::string& path, const Particles<D>& P, const Vec<D>& lower,
                         const Vec<D>& upper, int materials) {
   h5::agree(comm, [&] {
-    const double* id = P.data(P.id);
+    const std::int64_t* id = P.integers(P.id);
     const auto bad = [&](const std::string& dataset, std::size_t p, const std::string& what) {
       std::ostringstream os;
-      os << "checkpoint " << path << ": dataset " << dataset << ": particle " << static_cast<long long>(id[p]) << " "
+      os << "checkpoint " << path << ": dataset " << dataset << ": particle " << id[p] << " "
          << what << " (damaged file?)";
       throw InputError(os.str());
     };
@@ -258,7 +254,7 @@ void checkRestoredState(MPI_Comm comm, const std::string& path, const Particles<
     const Vec<D>* x = P.template as<Vec<D>>(P.x);
     const double* mass = P.data(P.mass);
     const double* volume = P.data(P.volume0);
-    const double* material = P.data(P.material);
+    const std::int64_t* material = P.integers(P.material);
     const FieldId F = P.find("F");
     // The physical range of the effects' fields (present only with their effect).
     struct Range {
@@ -294,7 +290,7 @@ void checkRestoredState(MPI_Comm comm, const std::string& path, const Particles<
       if (!(volume[p] > 0)) bad(P.field(P.volume0).name, p, "has volume0 " + num(volume[p]) + ", not > 0");
       if (material[p] < 0 || material[p] >= materials)
         bad(P.field(P.material).name, p,
-            "has material " + num(material[p]) + "; the scene has " + std::to_string(materials) + " (0 .. " +
+            "has material " + std::to_string(material[p]) + "; the scene has " + std::to_string(materials) + " (0 .. " +
                 std::to_string(materials - 1) + ")");
       if (F >= 0 && !(P.template as<Mat<D>>(F)[p].determinant() > 0))
         bad("F", p, "has det F = " + num(P.template as<Mat<D>>(F)[p].determinant()) + ", not > 0");

@@ -110,17 +110,17 @@ void writeParticleGroup(MPI_Comm comm, hid_t file, const std::string& path, cons
     shape.insert(shape.end(), layout.row_shape.begin(), layout.row_shape.end());
     const int c = f.components;
     h5::agree(comm, [&] {
-      values.resize(n * c);
       std::vector<int> components;  // Eigen stores F(i,j) at i + j*D; readers want F[p][i][j] row-major
       for (int i = 0; layout.tensor && i < D; ++i)
         for (int j = 0; j < D; ++j) components.push_back(i + j * D);
-      order.gather(static_cast<FieldId>(fid), values.data(), components);
       h5::Id dset;
       if (f.kind == FieldKind::Integer) {
         integer.resize(n * c);
-        for (std::size_t k = 0; k < n * c; ++k) integer[k] = std::llround(values[k]);
+        order.gather(static_cast<FieldId>(fid), integer.data(), components);
         dset = h5::writeRows(group, f.name, shape, hsize_t(order.block().begin), hsize_t(n), integer.data(), path);
       } else {
+        values.resize(n * c);
+        order.gather(static_cast<FieldId>(fid), values.data(), components);
         dset = h5::writeRows(group, f.name, shape, hsize_t(order.block().begin), hsize_t(n), values.data(), path);
       }
       behind.start(dset, 8 * std::uint64_t(order.block().begin) * c, 8 * std::uint64_t(n) * c);

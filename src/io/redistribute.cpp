@@ -7,8 +7,10 @@
 #include <climits>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 
 namespace caldera {
 
@@ -76,14 +78,12 @@ IdOrder<D>::IdOrder(MPI_Comm comm, const Particles<D>& particles, Index total) :
   block_ = idBlock(total, size, rank);
   source_.assign(static_cast<std::size_t>(block_.size()), kNoSource);
   // Row id - first takes particle k of source `slot`; each row is taken once.
-  const auto take = [&](double id, std::uint64_t slot, std::uint64_t k) {
-    const Index q = static_cast<Index>(id) - block_.begin;
+  const auto take = [&](Index id, std::uint64_t slot, std::uint64_t k) {
+    const Index q = id - block_.begin;
     if (q < 0 || q >= block_.size())
-      throw std::runtime_error("particle id " + std::to_string(static_cast<Index>(id)) +
-                               " sent to the wrong rank");
+      throw std::runtime_error("particle id " + std::to_string(id) + " sent to the wrong rank");
     if (source_[q] != kNoSource)
-      throw std::runtime_error("particle ids are not unique and dense (id " +
-                               std::to_string(static_cast<Index>(id)) + " repeated)");
+      throw std::runtime_error("particle ids are not unique and dense (id " + std::to_string(id) + " repeated)");
     source_[q] = slot << kSlotShift | k;
   };
 
@@ -91,25 +91,24 @@ IdOrder<D>::IdOrder(MPI_Comm comm, const Particles<D>& particles, Index total) :
   std::vector<int> send_n(size, 0);
   receivedN_.assign(size, 0);
   h5::agree(comm, [&] {
-    const double* ids = particles.data(particles.id);
+    const std::int64_t* ids = particles.integers(particles.id);
     for (std::size_t p = 0; p < particles.size(); ++p) {
-      const double id = ids[p];
-      if (!(id >= 0 && id < static_cast<double>(total)) || id != std::floor(id))
-        throw std::runtime_error("particle id " + std::to_string(id) +
-                                 " outside 0.." + std::to_string(total - 1));
-      const int owner = idOwner(static_cast<Index>(id), total, size);
+      const Index id = ids[p];
+      if (id < 0 || id >= total)
+        throw std::runtime_error("particle id " + std::to_string(id) + " outside 0.." + std::to_string(total - 1));
+      const int owner = idOwner(id, total, size);
       if (owner == rank) take(id, 0, p);
       else which[owner].push_back(p);
     }
     for (int r = 0; r < size; ++r) send_n[r] = toInt(which[r].size(), "particles per rank");
   });
 
-  const int dpp = particles.doublesPerParticle();
+  const int dpp = particles.wordsPerParticle();
   std::vector<int> send_counts(size), send_displs(size), recv_counts(size), recv_displs(size);
   CALDERA_MPI(MPI_Alltoall(send_n.data(), 1, MPI_INT, receivedN_.data(), 1, MPI_INT, comm));
   // The counts may exceed MPI's int on one rank only, and the packing may run out of memory there:
   // agreed on, so that no rank throws while the others wait in MPI_Alltoallv.
-  std::vector<double> send;
+  std::vector<PackedWord> send;
   h5::agree(comm, [&] {
     std::size_t send_total = 0, recv_total = 0;
     receivedFrom_.assign(size, 0);
@@ -130,13 +129,17 @@ IdOrder<D>::IdOrder(MPI_Comm comm, const Particles<D>& particles, Index total) :
     }
   });
   if (size > 1)
-    CALDERA_MPI(MPI_Alltoallv(send.data(), send_counts.data(), send_displs.data(), MPI_DOUBLE, received_.data(),
-                              recv_counts.data(), recv_displs.data(), MPI_DOUBLE, comm));
+    CALDERA_MPI(MPI_Alltoallv(send.data(), send_counts.data(), send_displs.data(), MPI_UINT64_T, received_.data(),
+                              recv_counts.data(), recv_displs.data(), MPI_UINT64_T, comm));
   h5::agree(comm, [&] {
     const std::size_t id_at = packedOffset(particles.fields(), particles.id);
     for (int r = 0; r < size; ++r) {
-      const double* ids = received_.data() + receivedFrom_[r] + receivedN_[r] * id_at;
-      for (int k = 0; k < receivedN_[r]; ++k) take(ids[k], r + 1, k);
+      const PackedWord* ids = received_.data() + receivedFrom_[r] + receivedN_[r] * id_at;
+      for (int k = 0; k < receivedN_[r]; ++k) {
+        std::int64_t id;
+        std::memcpy(&id, ids + k, sizeof id);
+        take(id, r + 1, k);
+      }
     }
     const std::size_t missing = static_cast<std::size_t>(std::count(source_.begin(), source_.end(), kNoSource));
     if (missing > 0)
@@ -150,22 +153,25 @@ namespace {
 
 // out[row] = the C values at base[slot] + C·k, for source[row] = slot << shift | k, component j
 // taken from component take[j]. A loop over the rows: the writes are sequential, the reads
-// independent of each other.
-template <int C>
-void gatherRows(const std::vector<std::uint64_t>& source, const std::vector<const double*>& base, int shift,
-                const std::vector<int>& take, double* out) {
+// independent of each other. The values are 8-byte words, copied bit for bit into T.
+template <int C, class T>
+void gatherRows(const std::vector<std::uint64_t>& source, const std::vector<const void*>& base, int shift,
+                const std::vector<int>& take, T* out) {
+  static_assert(sizeof(T) == sizeof(PackedWord));
   const int c = C > 0 ? C : static_cast<int>(take.size());
   const std::uint64_t mask = (std::uint64_t{1} << shift) - 1;
   for (std::size_t row = 0; row < source.size(); ++row) {
-    const double* from = base[source[row] >> shift] + (source[row] & mask) * c;
-    for (int j = 0; j < c; ++j) out[row * c + j] = from[take[j]];
+    const auto* from = static_cast<const unsigned char*>(base[source[row] >> shift]) +
+                       (source[row] & mask) * c * sizeof(T);
+    for (int j = 0; j < c; ++j) std::memcpy(out + row * c + j, from + take[j] * sizeof(T), sizeof(T));
   }
 }
 
 }  // namespace
 
 template <int D>
-void IdOrder<D>::gather(FieldId f, double* out, const std::vector<int>& components) const {
+template <class T>
+void IdOrder<D>::gather(FieldId f, T* out, const std::vector<int>& components) const {
   const int c = particles_.field(f).components;
   std::vector<int> take = components;
   if (take.empty())
@@ -174,7 +180,9 @@ void IdOrder<D>::gather(FieldId f, double* out, const std::vector<int>& componen
     throw std::runtime_error("id order: field " + particles_.field(f).name + " has " + std::to_string(c) +
                              " components, " + std::to_string(take.size()) + " asked for");
   const std::size_t before = packedOffset(particles_.fields(), f);
-  std::vector<const double*> base{particles_.data(f)};  // slot 0: this rank's particles, r + 1: rank r's
+  std::vector<const void*> base;  // slot 0: this rank's particles, r + 1: rank r's
+  if constexpr (std::is_integral_v<T>) base.push_back(particles_.integers(f));
+  else base.push_back(particles_.data(f));
   for (std::size_t r = 0; r < receivedN_.size(); ++r)
     base.push_back(received_.data() + receivedFrom_[r] + receivedN_[r] * before);
   switch (c) {  // the common widths with a fixed inner loop
@@ -189,5 +197,9 @@ template Index globalCount<2>(MPI_Comm, const Particles<2>&);
 template Index globalCount<3>(MPI_Comm, const Particles<3>&);
 template class IdOrder<2>;
 template class IdOrder<3>;
+template void IdOrder<2>::gather(FieldId, double*, const std::vector<int>&) const;
+template void IdOrder<3>::gather(FieldId, double*, const std::vector<int>&) const;
+template void IdOrder<2>::gather(FieldId, std::int64_t*, const std::vector<int>&) const;
+template void IdOrder<3>::gather(FieldId, std::int64_t*, const std::vector<int>&) const;
 
 }  // namespace caldera

@@ -3,7 +3,7 @@
 // written on P ranks. IdOrder gets each rank the particles of its id block.
 //
 // Cost, once per frame or checkpoint: one MPI_Alltoall of counts and one MPI_Alltoallv carrying
-// the fields of the particles that change rank (doublesPerParticle() · 8 bytes each; none on one
+// the fields of the particles that change rank (wordsPerParticle() · 8 bytes each; none on one
 // rank) — an all-to-all over the particles, which is why it runs only at output time and never in
 // the time step. No sort: ids are dense, so particle `id` goes to row id - first of the block.
 // Transient memory per rank: the receive buffer, plus the send buffer during the exchange; the
@@ -46,7 +46,9 @@ class IdOrder {
   // Field f of the block's particles: the values of particle `id` at out[(id - block().begin) · c
   // + j], j < c = its components (block().size() · c values); component j is the field's component
   // components[j] (all c of them, in any order, e.g. a transposed matrix), or j when empty.
-  void gather(FieldId f, double* out, const std::vector<int>& components = {}) const;
+  // T is double for a real field, std::int64_t for an integer one.
+  template <class T>
+  void gather(FieldId f, T* out, const std::vector<int>& components = {}) const;
 
  private:
   // Where row q comes from: slot << kSlotShift | k, particle k of this rank (slot 0) or of those
@@ -56,8 +58,8 @@ class IdOrder {
   const Particles<D>& particles_;
   IdBlock block_;
   std::vector<std::uint64_t> source_;      // per row of the block
-  std::vector<double> received_;           // rank r's particles packed field after field
-  std::vector<std::size_t> receivedFrom_;  // offset of rank r's particles in received_ (doubles)
+  std::vector<PackedWord> received_;       // rank r's particles packed field after field
+  std::vector<std::size_t> receivedFrom_;  // offset of rank r's particles in received_ (words)
   std::vector<int> receivedN_;             // how many rank r sent
 };
 

@@ -74,8 +74,8 @@ class PlasticityUpdate {
   PlasticityUpdate(const std::vector<Material>& materials, Particles<D>& P, const ConstitutiveFields& f, At at,
                    Heat heat, PlasticityReport& report, double dt)
       : materials_(materials), F_(P.template as<Mat<D>>(f.F)), tau_(P.template as<Mat<D>>(f.tau)),
-        material_(P.data(P.material)), c_(P.data(f.wave_speed)), eps_(f.plastic_strain >= 0 ? P.data(f.plastic_strain) : nullptr),
-        kind_(f.return_case >= 0 ? P.data(f.return_case) : nullptr),
+        material_(P.integers(P.material)), c_(P.data(f.wave_speed)), eps_(f.plastic_strain >= 0 ? P.data(f.plastic_strain) : nullptr),
+        kind_(f.return_case >= 0 ? P.integers(f.return_case) : nullptr),
         dilation_(f.dilation >= 0 ? P.data(f.dilation) : nullptr), at_(at), heat_(heat), report_(report), dt_(dt) {}
 
   void operator()(std::size_t p) {
@@ -98,7 +98,7 @@ class PlasticityUpdate {
       F_[p] = stretch_[l] == 1 ? Fe : Mat<D>(Fe * stretch_[l]);
       tau_[p] = u.tau;
       eps_[p] += u.plastic_strain_increment;
-      kind_[p] = static_cast<double>(u.kind);
+      kind_[p] = static_cast<std::int64_t>(u.kind);
       (u.kind == ReturnCase::Elastic ? report_.elastic : u.kind == ReturnCase::Tip ? report_.tip : report_.projected)++;
       report_.max_iterations = std::max(report_.max_iterations, u.iterations);
       heat_(p, m, u.psi_trial - u.psi_projected);
@@ -109,8 +109,9 @@ class PlasticityUpdate {
   const std::vector<Material>& materials_;
   Mat<D>* F_;
   Mat<D>* tau_;
-  const double* material_;
-  double *c_, *eps_, *kind_, *dilation_;
+  const std::int64_t* material_;
+  double *c_, *eps_, *dilation_;
+  std::int64_t* kind_;
   At at_;
   Heat heat_;
   PlasticityReport& report_;
@@ -127,7 +128,7 @@ class ElasticUpdate {
  public:
   ElasticUpdate(const std::vector<Material>& materials, Particles<D>& P, const ConstitutiveFields& f, At at)
       : materials_(materials), F_(P.template as<Mat<D>>(f.F)), tau_(P.template as<Mat<D>>(f.tau)),
-        material_(P.data(P.material)), c_(P.data(f.wave_speed)), at_(at) {}
+        material_(P.integers(P.material)), c_(P.data(f.wave_speed)), at_(at) {}
 
   void operator()(std::size_t p) {
     if (materials_[static_cast<int>(material_[p])].yield) return;
@@ -152,7 +153,7 @@ class ElasticUpdate {
   const std::vector<Material>& materials_;
   const Mat<D>* F_;
   Mat<D>* tau_;
-  const double* material_;
+  const std::int64_t* material_;
   double* c_;
   At at_;
   SvdLanes<D> lanes_;

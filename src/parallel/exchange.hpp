@@ -16,6 +16,7 @@ template <> inline MPI_Datatype mpiType<double>() { return MPI_DOUBLE; }
 template <> inline MPI_Datatype mpiType<long long>() { return MPI_LONG_LONG; }
 template <> inline MPI_Datatype mpiType<long>() { return MPI_LONG; }
 template <> inline MPI_Datatype mpiType<int>() { return MPI_INT; }
+template <> inline MPI_Datatype mpiType<std::uint64_t>() { return MPI_UINT64_T; }
 
 // outgoing[rank] is sent to rank (empty vectors are not sent); returns incoming[rank].
 template <class T>

@@ -25,7 +25,7 @@ MigrationReport migrate(MPI_Comm comm, Particles<D>& P, const std::vector<int>& 
   CALDERA_MPI(MPI_Comm_size(comm, &size));
   std::map<int, std::vector<std::size_t>> leaving;
   std::vector<char> keep(P.size(), 1);
-  std::map<int, std::vector<double>> outgoing;
+  std::map<int, std::vector<PackedWord>> outgoing;
   MigrationReport report;
   // A bad destination or a failed packing on one rank is every rank's error here, before the
   // exchange: a rank that threw inside it would leave the others waiting.
@@ -43,7 +43,7 @@ MigrationReport migrate(MPI_Comm comm, Particles<D>& P, const std::vector<int>& 
       }
     }
     for (const auto& [r, which] : leaving) {
-      if (which.size() * P.doublesPerParticle() > static_cast<std::size_t>(INT_MAX))
+      if (which.size() * P.wordsPerParticle() > static_cast<std::size_t>(INT_MAX))
         throw std::runtime_error("migrate: more particles to one rank than MPI's int count holds");
       P.pack(which, outgoing[r]);
       report.sent += which.size();
@@ -51,7 +51,7 @@ MigrationReport migrate(MPI_Comm comm, Particles<D>& P, const std::vector<int>& 
   });
   const auto incoming = sparseExchange(comm, outgoing, 7201);
   if (report.sent) P.compact(keep);
-  const int perParticle = P.doublesPerParticle();
+  const int perParticle = P.wordsPerParticle();
   for (const auto& [r, data] : incoming) P.append(data.data(), data.size() / perParticle);
   for (const auto& [r, which] : leaving) report.peers.push_back(r);
   for (const auto& [r, data] : incoming)

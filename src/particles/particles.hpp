@@ -1,27 +1,52 @@
-// Particle storage, structure of arrays. Every attribute is a named Field of doubles with a fixed
-// number of components; effects add the fields they need (temperature, plastic strain, ...), so a
-// scene that does not enable an effect carries none of its fields. Migration, sorting, output and
-// checkpoints treat all fields alike.
+// Particle storage, structure of arrays. Every attribute is a named Field with a fixed number of
+// components, of reals (double) or of exact integers (std::int64_t: ids, the material index);
+// effects add the fields they need (temperature, plastic strain, ...), so a scene that does not
+// enable an effect carries none of its fields. Migration, sorting, output and checkpoints treat
+// all fields alike: every component is 8 bytes, packed as one 8-byte word.
 #pragma once
 #include "core/types.hpp"
 
 #include <Eigen/StdVector>
+#include <cstdint>
+#include <cstring>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 namespace caldera {
 
-enum class FieldKind { Real, Integer };  // Integer fields hold exact integers (ids, material index)
+enum class FieldKind { Real, Integer };
 inline const char* kindName(FieldKind k) { return k == FieldKind::Integer ? "integer" : "real"; }
+
+// One component of a field on the wire (migration, redistribution): a double's or an integer's
+// 8 bytes, copied bit for bit.
+using PackedWord = std::uint64_t;
+static_assert(sizeof(double) == sizeof(PackedWord) && sizeof(std::int64_t) == sizeof(PackedWord));
 
 struct Field {
   std::string name;
   int components;
   FieldKind kind;
   std::string unit;  // SI unit written to output, "1" for dimensionless
-  // Aligned so that Eigen's fixed-size vectorisable types (Matrix2d, Vector2d) can view the storage.
+  // The values of a Real field; aligned so that Eigen's fixed-size vectorisable types (Matrix2d,
+  // Vector2d) can view them.
   std::vector<double, Eigen::aligned_allocator<double>> values;
+  std::vector<std::int64_t> integers;  // the values of an Integer field
+
+  std::size_t size() const { return kind == FieldKind::Integer ? integers.size() : values.size(); }
+  // Value k as a double (exact for integers below 2^53): for what compares or prints fields alike.
+  double number(std::size_t k) const { return kind == FieldKind::Integer ? double(integers[k]) : values[k]; }
+
+  // f(values) or f(integers), whichever this field holds: for what treats every field alike.
+  template <class Fn> void visit(Fn&& f) {
+    if (kind == FieldKind::Integer) f(integers);
+    else f(values);
+  }
+  template <class Fn> void visit(Fn&& f) const {
+    if (kind == FieldKind::Integer) f(integers);
+    else f(values);
+  }
 };
 
 using FieldId = int;
@@ -52,8 +77,8 @@ class Particles {
                                std::to_string(fields_[f].components) + " " + kindName(fields_[f].kind));
       return f;
     }
-    fields_.push_back({name, components, kind, unit, {}});
-    fields_.back().values.assign(size_ * components, 0.0);
+    fields_.push_back({name, components, kind, unit, {}, {}});
+    fields_.back().visit([&](auto& values) { values.assign(size_ * components, 0); });
     return static_cast<FieldId>(fields_.size() - 1);
   }
 
@@ -67,23 +92,26 @@ class Particles {
   std::size_t size() const { return size_; }
   void resize(std::size_t n) {
     size_ = n;
-    for (auto& f : fields_) f.values.resize(n * f.components, 0.0);
+    for (auto& f : fields_) f.visit([&](auto& values) { values.resize(n * f.components, 0); });
   }
 
-  // Typed view of a field: T is double, Vec<D> or Mat<D>, matching the component count.
-  template <class T> T* as(FieldId f) { return reinterpret_cast<T*>(fields_[f].values.data()); }
+  // Typed view of a real field: T is Vec<D> or Mat<D> matching the component count, or double.
+  template <class T> T* as(FieldId f) { return reinterpret_cast<T*>(real(f, sizeof(T)).data()); }
   template <class T> const T* as(FieldId f) const {
-    return reinterpret_cast<const T*>(fields_[f].values.data());
+    return reinterpret_cast<const T*>(const_cast<Particles*>(this)->real(f, sizeof(T)).data());
   }
-  double* data(FieldId f) { return fields_[f].values.data(); }
-  const double* data(FieldId f) const { return fields_[f].values.data(); }
+  double* data(FieldId f) { return as<double>(f); }
+  const double* data(FieldId f) const { return as<double>(f); }
+  // The values of an integer field.
+  std::int64_t* integers(FieldId f) { return integer(f).data(); }
+  const std::int64_t* integers(FieldId f) const { return const_cast<Particles*>(this)->integer(f).data(); }
 
   std::vector<Field>& fields() { return fields_; }
   const std::vector<Field>& fields() const { return fields_; }
   const Field& field(FieldId f) const { return fields_[f]; }
 
-  // Doubles per particle over all fields (the memory the particles cost).
-  int doublesPerParticle() const {
+  // Components per particle over all fields; each is 8 bytes (the memory the particles cost).
+  int wordsPerParticle() const {
     int n = 0;
     for (const auto& f : fields_) n += f.components;
     return n;
@@ -91,51 +119,75 @@ class Particles {
 
   // Keeps the particles for which keep[p] is true, preserving order.
   void compact(const std::vector<char>& keep) {
-    for (auto& f : fields_) {
-      std::size_t out = 0;
-      for (std::size_t p = 0; p < size_; ++p)
-        if (keep[p]) {
-          for (int c = 0; c < f.components; ++c)
-            f.values[out * f.components + c] = f.values[p * f.components + c];
-          ++out;
-        }
-      f.values.resize(out * f.components);
-    }
     std::size_t n = 0;
-    for (char k : keep) n += k ? 1 : 0;
+    for (auto& f : fields_)
+      f.visit([&](auto& values) {
+        std::size_t out = 0;
+        for (std::size_t p = 0; p < size_; ++p)
+          if (keep[p]) {
+            for (int c = 0; c < f.components; ++c) values[out * f.components + c] = values[p * f.components + c];
+            ++out;
+          }
+        values.resize(out * f.components);
+        n = out;
+      });
+    if (fields_.empty())
+      for (char k : keep) n += k ? 1 : 0;
     size_ = n;
   }
 
   // Reorders all fields: new particle q is old particle order[q].
   void permute(const std::vector<std::size_t>& order) {
-    std::vector<double, Eigen::aligned_allocator<double>> tmp;
-    for (auto& f : fields_) {
-      tmp.resize(order.size() * f.components);
-      for (std::size_t q = 0; q < order.size(); ++q)
-        for (int c = 0; c < f.components; ++c)
-          tmp[q * f.components + c] = f.values[order[q] * f.components + c];
-      f.values.swap(tmp);
-    }
+    for (auto& f : fields_)
+      f.visit([&](auto& values) {
+        std::remove_reference_t<decltype(values)> tmp(order.size() * f.components);
+        for (std::size_t q = 0; q < order.size(); ++q)
+          for (int c = 0; c < f.components; ++c) tmp[q * f.components + c] = values[order[q] * f.components + c];
+        values.swap(tmp);
+      });
     size_ = order.size();
   }
 
   // Appends particles packed field after field, in the order of fields() (see pack()).
-  void append(const double* packed, std::size_t n) {
+  void append(const PackedWord* packed, std::size_t n) {
     const std::size_t old = size_;
     resize(old + n);
     for (auto& f : fields_) {
-      std::copy(packed, packed + n * f.components, f.values.begin() + old * f.components);
+      f.visit([&](auto& values) {
+        std::memcpy(values.data() + old * f.components, packed, n * f.components * sizeof(PackedWord));
+      });
       packed += n * f.components;
     }
   }
   // Packs the listed particles field after field into out (appending).
-  void pack(const std::vector<std::size_t>& which, std::vector<double>& out) const {
+  void pack(const std::vector<std::size_t>& which, std::vector<PackedWord>& out) const {
     for (const auto& f : fields_)
-      for (std::size_t p : which)
-        for (int c = 0; c < f.components; ++c) out.push_back(f.values[p * f.components + c]);
+      f.visit([&](const auto& values) {
+        const std::size_t at = out.size(), c = static_cast<std::size_t>(f.components);
+        out.resize(at + which.size() * c);
+        for (std::size_t k = 0; k < which.size(); ++k)
+          std::memcpy(out.data() + at + k * c, values.data() + which[k] * c, c * sizeof(PackedWord));
+      });
   }
 
  private:
+  // A field's values, after checking that the caller reads it as what it holds: a real field as
+  // doubles or as one object of its component count per particle, an integer field as integers.
+  auto& real(FieldId f, std::size_t bytes) {
+    Field& field = fields_[f];
+    if (field.kind != FieldKind::Real || (bytes != sizeof(double) && bytes != sizeof(double) * field.components))
+      throw std::logic_error("particle field " + field.name + " (" + std::to_string(field.components) + " " +
+                             kindName(field.kind) + " component(s)) read as " + std::to_string(bytes) +
+                             " bytes of reals");
+    return field.values;
+  }
+  std::vector<std::int64_t>& integer(FieldId f) {
+    Field& field = fields_[f];
+    if (field.kind != FieldKind::Integer)
+      throw std::logic_error("particle field " + field.name + " is real, read as integers");
+    return field.integers;
+  }
+
   std::vector<Field> fields_;
   std::size_t size_ = 0;
 };

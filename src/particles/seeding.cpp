@@ -179,8 +179,8 @@ void seedBodies(MPI_Comm comm, const Scene& scene, Particles<D>& P, FieldId temp
   P.resize(old + kept.size());
   for (std::size_t q = 0; q < kept.size(); ++q) {
     const std::size_t p = old + q;
-    P.data(P.id)[p] = static_cast<double>(ids[q]);
-    P.data(P.material)[p] = keptMaterial[q];
+    P.integers(P.id)[p] = static_cast<std::int64_t>(ids[q]);
+    P.integers(P.material)[p] = keptMaterial[q];
     P.data(P.mass)[p] = kept[q].mass;
     P.data(P.volume0)[p] = kept[q].volume;
     P.template as<Vec<D>>(P.x)[p] = kept[q].x;

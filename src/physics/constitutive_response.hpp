@@ -42,7 +42,7 @@ class ConstitutiveResponse {
   // Particle p's elastic parameters at its temperature and its thermal stretch (F_E = F / stretch):
   // what the implicit solve's energy of p needs.
   void elasticAt(const Particles<D>& P, std::size_t p, Elasticity& e, double& stretch) const {
-    const Material& base = materials_[static_cast<int>(P.data(P.material)[p])];
+    const Material& base = materials_[static_cast<int>(P.integers(P.material)[p])];
     e = base.elasticity;
     stretch = 1;
     if (!thermal_) return;
@@ -58,7 +58,7 @@ class ConstitutiveResponse {
  private:
   template <bool Thermal, class Sweep>
   Seconds updateWith(Particles<D>& P, double dt, Sweep& sweep) {
-    const double* material = P.data(P.material);
+    const std::int64_t* material = P.integers(P.material);
     const double* mass = P.data(P.mass);
     const double* V0 = P.data(P.volume0);
     double* theta = temperature_ >= 0 ? P.data(temperature_) : nullptr;
@@ -125,7 +125,7 @@ void changePhase(const std::vector<Material>& materials, Particles<D>& P, FieldI
   double* theta = P.data(temperature);
   double* buffer = P.data(latentHeat);
   double* liquid = P.data(liquidFraction);
-  const double* material = P.data(P.material);
+  const std::int64_t* material = P.integers(P.material);
   const double* mass = P.data(P.mass);
   for (std::size_t p = 0; p < P.size(); ++p) {
     const MaterialSpec& m = *materials[static_cast<int>(material[p])].spec;

@@ -18,7 +18,7 @@ Totals Simulation<D>::totals() const {
   const Vec<D>* v = P_.template as<Vec<D>>(P_.v);
   const double* m = P_.data(P_.mass);
   const double* V0 = P_.data(P_.volume0);
-  const double* material = P_.data(P_.material);
+  const std::int64_t* material = P_.integers(P_.material);
   // APIC carries angular momentum in C as well: L_p = m (x x v + s eps:C^T), s = D_p / I.
   const int order = static_cast<int>(scene_.kernel);
   const double s = order == 2 ? scene_.dx * scene_.dx / 4 : order == 3 ? scene_.dx * scene_.dx / 3 : 0;

@@ -44,7 +44,7 @@ MemoryEstimate estimateMemory(const Scene& s) {
   e.particles = estimateParticles(s);
   // The fields, plus the seeding's copy of each point (position, velocity, temperature, mass,
   // volume, material, id) before the particles move to their owners.
-  e.bytes_per_particle = 8.0 * particleDoubles(s) + 8.0 * (2 * D + 5);
+  e.bytes_per_particle = 8.0 * particleWords(s) + 8.0 * (2 * D + 5);
   // Blocks the bodies' stencils reach: each body's box (a sphere's bounding box), widened by the
   // stencil, in whole blocks plus one per axis for the +1 neighbours.
   const double blockEdge = s.block_size * s.dx;

@@ -62,22 +62,22 @@ SceneFields<D> addSceneFields(const Scene& scene, const std::vector<Material>& m
   return f;
 }
 
-int particleDoubles(const Scene& scene) {
+int particleWords(const Scene& scene) {
   const std::vector<Material> materials = resolveMaterials(scene);
   if (scene.dimension == 2) {
     Particles<2> P;
     addSceneFields<2>(scene, materials, P);
-    return P.doublesPerParticle();
+    return P.wordsPerParticle();
   }
   Particles<3> P;
   addSceneFields<3>(scene, materials, P);
-  return P.doublesPerParticle();
+  return P.wordsPerParticle();
 }
 
 ParticleBudget particleBudget(const Scene& scene) {
   ParticleBudget b;
   for (std::uint64_t n : countParticles(scene)) b.particles += n;
-  b.doubles_per_particle = particleDoubles(scene);
+  b.words_per_particle = particleWords(scene);
   return b;
 }
 
@@ -208,14 +208,14 @@ double Simulation<D>::stableTimeStep() const {
   static const char* kBadNames[] = {"position", "velocity", "wave_speed", "temperature"};
   double local[3] = {std::sqrt(v2max), cmax, -HUGE_VAL}, global[3];
   if (!std::isfinite(probe)) {
-    const double* id = P_.data(P_.id);
+    const std::int64_t* id = P_.integers(P_.id);
     for (std::size_t p = 0; p < P_.size(); ++p) {
       const int bad = !std::isfinite(x[p].sum())                ? Position
                       : !std::isfinite(v[p].squaredNorm())      ? Velocity
                       : c && !std::isfinite(c[p])               ? WaveSpeed
                       : theta && !std::isfinite(theta[p])       ? Temperature
                                                                 : -1;
-      if (bad >= 0) local[2] = std::max(local[2], -(4 * id[p] + bad));
+      if (bad >= 0) local[2] = std::max(local[2], -(4 * static_cast<double>(id[p]) + bad));
     }
   }
   CALDERA_MPI(MPI_Allreduce(local, global, 3, MPI_DOUBLE, MPI_MAX, comm_));

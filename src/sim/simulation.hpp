@@ -41,11 +41,11 @@ struct Totals {
 // check). Throws InputError as seeding would (a body without particles).
 struct ParticleBudget {
   std::uint64_t particles = 0;
-  int doubles_per_particle = 0;
+  int words_per_particle = 0;
 };
 ParticleBudget particleBudget(const Scene& scene);
-// The doubles each particle carries for the scene's effects (particleBudget's, without the count).
-int particleDoubles(const Scene& scene);
+// The 8-byte words each particle carries for the scene's effects (particleBudget's, without the count).
+int particleWords(const Scene& scene);
 
 // What a run of the scene will cost, from its first steps (caldera check): the first step's size
 // gives the step count, the steps after it the wall time per step. An estimate: the step changes

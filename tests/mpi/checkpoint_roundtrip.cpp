@@ -42,11 +42,13 @@ Particles<D> makeParticles(const std::vector<Index>& ids) {
   for (std::size_t f = 0; f < p.fields().size(); ++f) {
     Field& field = p.fields()[f];
     for (std::size_t q = 0; q < ids.size(); ++q)
-      for (int c = 0; c < field.components; ++c)
-        field.values[q * field.components + c] =
-            field.name == "id" ? double(ids[q])
-            : field.kind == FieldKind::Integer ? double((ids[q] * 3 + f + c) % 4)
-                                               : value(ids[q], int(f), c);
+      for (int c = 0; c < field.components; ++c) {
+        const std::size_t k = q * field.components + c;
+        if (field.kind == FieldKind::Integer)
+          field.integers[k] = field.name == "id" ? std::int64_t(ids[q]) : std::int64_t((ids[q] * 3 + f + c) % 4);
+        else
+          field.values[k] = value(ids[q], int(f), c);
+      }
   }
   return p;
 }
@@ -69,7 +71,7 @@ void expectParticles(const Particles<D>& got, Index begin, Index end) {
     EXPECT_EQ(a.components, b.components);
     EXPECT_EQ(a.kind == FieldKind::Integer, b.kind == FieldKind::Integer) << a.name;
     EXPECT_EQ(a.unit, b.unit) << a.name;
-    EXPECT_TRUE(a.values == b.values) << a.name;
+    EXPECT_TRUE(a.values == b.values && a.integers == b.integers) << a.name;
   }
 }
 

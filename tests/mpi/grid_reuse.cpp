@@ -71,7 +71,8 @@ void reuseIsExact(const Scene& scene = sandColumn<D>()) {
     const auto& b = rebuild.particles().fields();
     ASSERT_EQ(reuse.particles().size(), rebuild.particles().size()) << D << "D step " << s;
     for (std::size_t f = 0; f < a.size(); ++f)
-      ASSERT_EQ(0, std::memcmp(a[f].values.data(), b[f].values.data(), a[f].values.size() * sizeof(double)))
+      ASSERT_TRUE(a[f].values.size() == b[f].values.size() && a[f].integers == b[f].integers &&
+                  0 == std::memcmp(a[f].values.data(), b[f].values.data(), a[f].values.size() * sizeof(double)))
           << D << "D step " << s << ": field " << a[f].name << " differs";
   }
   unsigned long migrated = reuse.particlesMigrated(), total = 0;

@@ -82,7 +82,7 @@ TEST(MpiDiscipline, AMigrationToNoRankFailsOnEveryRankBeforeTheExchange) {
   const int rank = rankOf(PETSC_COMM_WORLD);
   Particles<2> P;
   P.resize(4);
-  for (std::size_t p = 0; p < 4; ++p) P.data(P.id)[p] = double(4 * rank + p);
+  for (std::size_t p = 0; p < 4; ++p) P.integers(P.id)[p] = std::int64_t(4 * rank + p);
   std::vector<int> to = {0, 1, 0, 1};
   if (rank == 1) to[2] = 7;  // one rank only asks for a rank that does not exist
   EXPECT_THROW(migrate(PETSC_COMM_WORLD, P, to), std::runtime_error);

@@ -41,7 +41,7 @@ long plant(Simulation<D>& sim, int owner, const char* name, double value) {
     const FieldId f = P.find(name);
     const int c = P.field(f).components;
     P.data(f)[3 * c + (c > 1 ? 1 : 0)] = value;
-    id = P.data(P.id)[3];
+    id = static_cast<double>(P.integers(P.id)[3]);
   }
   MPI_Bcast(&id, 1, MPI_DOUBLE, owner, PETSC_COMM_WORLD);
   return static_cast<long>(id);

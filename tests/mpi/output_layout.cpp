@@ -40,11 +40,13 @@ Particles<D> makeParticles(const std::vector<Index>& ids) {
   for (std::size_t f = 0; f < p.fields().size(); ++f) {
     Field& field = p.fields()[f];
     for (std::size_t q = 0; q < ids.size(); ++q)
-      for (int c = 0; c < field.components; ++c)
-        field.values[q * field.components + c] =
-            field.name == "id" ? double(ids[q])
-            : field.kind == FieldKind::Integer ? double((ids[q] * 7 + f) % 5)
-                                               : value(ids[q], int(f), c);
+      for (int c = 0; c < field.components; ++c) {
+        const std::size_t k = q * field.components + c;
+        if (field.kind == FieldKind::Integer)
+          field.integers[k] = field.name == "id" ? std::int64_t(ids[q]) : std::int64_t((ids[q] * 7 + f) % 5);
+        else
+          field.values[k] = value(ids[q], int(f), c);
+      }
   }
   return p;
 }
@@ -114,7 +116,8 @@ void expectValues(const std::string& path, Index n) {
             ASSERT_EQ(v[p * D * D + i * D + j], f.values[p * D * D + i + j * D]) << f.name;
     } else if (f.kind == FieldKind::Integer) {
       const auto v = h5::readAllInt(d, path);
-      for (std::size_t k = 0; k < v.size(); ++k) ASSERT_EQ(double(v[k]), f.values[k]) << f.name;
+      ASSERT_EQ(v.size(), f.integers.size());
+      for (std::size_t k = 0; k < v.size(); ++k) ASSERT_EQ(v[k], f.integers[k]) << f.name;
     } else {
       const auto v = h5::readAllDouble(d, path);
       ASSERT_EQ(v.size(), f.values.size());
@@ -151,7 +154,8 @@ void oneRankEqualsTwoRanks(const std::string& tag, Index n,
   // The simulation's particles are untouched.
   ASSERT_EQ(mine.size(), before.size());
   for (std::size_t f = 0; f < mine.fields().size(); ++f)
-    EXPECT_TRUE(mine.fields()[f].values == before.fields()[f].values);
+    EXPECT_TRUE(mine.fields()[f].values == before.fields()[f].values &&
+                mine.fields()[f].integers == before.fields()[f].integers);
   MPI_Barrier(MPI_COMM_WORLD);
 
   for (int frame : {0, 1}) {

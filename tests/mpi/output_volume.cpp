@@ -45,10 +45,11 @@ Particles<3> particles(MPI_Comm comm) {
   p.resize(ids.size());
   for (auto& f : p.fields())
     for (std::size_t q = 0; q < ids.size(); ++q)
-      for (int c = 0; c < f.components; ++c)
-        f.values[q * f.components + c] = f.name == "id" ? double(ids[q])
-                                         : f.kind == FieldKind::Integer ? double(ids[q] % 3)
-                                                                        : 1e-3 * ids[q] + c;
+      for (int c = 0; c < f.components; ++c) {
+        const std::size_t k = q * f.components + c;
+        if (f.kind == FieldKind::Integer) f.integers[k] = f.name == "id" ? std::int64_t(ids[q]) : std::int64_t(ids[q] % 3);
+        else f.values[k] = 1e-3 * ids[q] + c;
+      }
   return p;
 }
 
@@ -113,7 +114,7 @@ TEST(OutputVolume, FramesAndCheckpointsHoldTheParticlesOnceOnOneAndTwoRanks) {
   if (rank != 0) return;
 
   const Particles<3> p = particles(MPI_COMM_SELF);
-  const hsize_t payload = hsize_t(kParticles) * 8 * p.doublesPerParticle();
+  const hsize_t payload = hsize_t(kParticles) * 8 * p.wordsPerParticle();
   EXPECT_EQ(frame1.datasets, static_cast<int>(p.fields().size()));
   EXPECT_EQ(frame1.stored, payload);
   EXPECT_EQ(frame2.stored, payload);

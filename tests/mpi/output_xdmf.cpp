@@ -35,7 +35,7 @@ Particles<D> parityParticles(Index n) {
   for (Index i = rank; i < n; i += 2) ids.push_back(i);
   p.resize(ids.size());
   for (std::size_t q = 0; q < ids.size(); ++q) {
-    p.data(p.id)[q] = double(ids[q]);
+    p.integers(p.id)[q] = std::int64_t(ids[q]);
     for (int d = 0; d < D; ++d) p.data(p.x)[q * D + d] = 0.01 * ids[q] + d;
   }
   return p;

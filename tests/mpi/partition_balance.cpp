@@ -73,7 +73,7 @@ struct Record {
 
 std::vector<Record> gatherById(Simulation<2>& sim, MPI_Comm comm) {
   const auto& P = sim.particles();
-  const double* id = P.data(P.id);
+  const std::int64_t* id = P.integers(P.id);
   const double* x = P.data(P.x);
   const double* v = P.data(P.v);
   const double* m = P.data(P.mass);

@@ -138,7 +138,7 @@ State gather(const Simulation<D>& sim, MPI_Comm comm) {
   mine.reserve(P.size() * width);
   for (std::size_t p = 0; p < P.size(); ++p)
     for (const auto& f : P.fields())
-      for (int c = 0; c < f.components; ++c) mine.push_back(f.values[p * f.components + c]);
+      for (int c = 0; c < f.components; ++c) mine.push_back(f.number(p * f.components + c));
   const int size = sizeOf(comm);
   int count = static_cast<int>(mine.size());
   std::vector<int> counts(size), displs(size, 0);

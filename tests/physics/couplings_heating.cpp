@@ -57,7 +57,7 @@ Result run(const std::string& effects, double end) {
     // F before the step, by particle id (the step reorders particles).
     std::unordered_map<long, Mat<2>> Fold;
     for (std::size_t p = 0; p < P.size(); ++p)
-      Fold[std::lround(P.data(P.id)[p])] = P.as<Mat<2>>(Ff)[p];
+      Fold[P.integers(P.id)[p]] = P.as<Mat<2>>(Ff)[p];
     const double dt = sim.stableTimeStep();
     sim.step(dt);
     ++r.steps;
@@ -65,8 +65,8 @@ Result run(const std::string& effects, double end) {
     const Mat<2>* C = P.as<Mat<2>>(Cf);
     const Mat<2>* F = P.as<Mat<2>>(Ff);
     for (std::size_t p = 0; p < P.size(); ++p) {
-      const Material& m = materials[static_cast<int>(P.data(P.material)[p])];
-      Mat<2> Ftrial = (Mat<2>::Identity() + dt * C[p]) * Fold.at(std::lround(P.data(P.id)[p]));
+      const Material& m = materials[static_cast<int>(P.integers(P.material)[p])];
+      Mat<2> Ftrial = (Mat<2>::Identity() + dt * C[p]) * Fold.at(P.integers(P.id)[p]);
       const PlasticUpdate<2> u = projectDeformation<2>(m.elasticity, *m.yield, Ftrial);
       EXPECT_LT((Ftrial - F[p]).norm(), 1e-12) << "the recomputed projection differs";
       r.recomputed += kChi * P.data(P.volume0)[p] * (u.psi_trial - u.psi_projected);

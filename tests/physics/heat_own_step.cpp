@@ -45,7 +45,7 @@ double thermal(const Simulation<2>& sim) { return sim.totals().thermal; }
 std::vector<double> temperatures(Simulation<2>& sim) {
   const auto& P = sim.particles();
   std::vector<std::pair<double, double>> v;
-  for (std::size_t p = 0; p < P.size(); ++p) v.push_back({P.data(P.id)[p], P.data(P.find("temperature"))[p]});
+  for (std::size_t p = 0; p < P.size(); ++p) v.push_back({static_cast<double>(P.integers(P.id)[p]), P.data(P.find("temperature"))[p]});
   std::sort(v.begin(), v.end());
   std::vector<double> t;
   for (auto& e : v) t.push_back(e.second);

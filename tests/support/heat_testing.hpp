@@ -90,8 +90,8 @@ void addBox(MPI_Comm comm, Body<D>& body, const Scene& s, const Vec<D>& lo, cons
       r /= n[a];
     }
     const int m = material(x);
-    P.data(P.id)[k] = static_cast<double>(body.count + g);
-    P.data(P.material)[k] = m;
+    P.integers(P.id)[k] = static_cast<std::int64_t>(body.count + g);
+    P.integers(P.material)[k] = m;
     P.data(P.mass)[k] = s.materials[m].density * V0;
     P.data(P.volume0)[k] = V0;
     P.template as<Vec<D>>(P.x)[k] = x;
@@ -112,8 +112,8 @@ void addParticle(MPI_Comm comm, Body<D>& body, const Scene& s, const Vec<D>& x, 
     auto& P = body.P;
     const std::size_t k = P.size();
     P.resize(k + 1);
-    P.data(P.id)[k] = static_cast<double>(body.count);
-    P.data(P.material)[k] = m;
+    P.integers(P.id)[k] = static_cast<std::int64_t>(body.count);
+    P.integers(P.material)[k] = m;
     P.data(P.mass)[k] = s.materials[m].density * volume * massScale;
     P.data(P.volume0)[k] = volume;
     P.template as<Vec<D>>(P.x)[k] = x;
@@ -157,7 +157,7 @@ std::vector<std::pair<long, double>> gatherTemperatures(MPI_Comm comm, const Bod
   MPI_Comm_size(comm, &ranks);
   std::vector<double> mine;
   for (std::size_t p = 0; p < body.P.size(); ++p) {
-    mine.push_back(body.P.data(body.P.id)[p]);
+    mine.push_back(static_cast<double>(body.P.integers(body.P.id)[p]));
     mine.push_back(body.P.data(body.T)[p]);
   }
   int n = static_cast<int>(mine.size());
@@ -210,7 +210,7 @@ struct HeatRun {
   double error(const std::function<double(const Vec<D>&)>& f) const {
     double e[2] = {0, 0};
     for (std::size_t p = 0; p < size(); ++p) {
-      const double w = body.P.data(body.P.mass)[p] * s.materials[int(body.P.data(body.P.material)[p])].specific_heat;
+      const double w = body.P.data(body.P.mass)[p] * s.materials[int(body.P.integers(body.P.material)[p])].specific_heat;
       const double fx = f(x()[p]);
       e[0] += w * std::pow(body.P.data(body.T)[p] - fx, 2);
       e[1] += w * fx * fx;

@@ -78,7 +78,7 @@ template <int D> Mat<D>* field(Simulation<D>& s, const char* name) {
   EXPECT_GE(f, 0) << name;
   return s.particles().template as<Mat<D>>(f);
 }
-template <int D> const double* ids(Simulation<D>& s) { return s.particles().data(s.particles().id); }
+template <int D> const std::int64_t* ids(Simulation<D>& s) { return s.particles().integers(s.particles().id); }
 
 // The incline's set-up: grid, grains and stiffness (the defaults: the incline tests' scene).
 struct InclineSetup {
@@ -134,7 +134,7 @@ struct ParticleRecord {
 template <int D>
 std::vector<ParticleRecord> gatherById(Simulation<D>& s, MPI_Comm comm) {
   const auto& P = s.particles();
-  const double* id = P.data(P.id);
+  const std::int64_t* id = P.integers(P.id);
   const double* x = P.data(P.x);
   const double* v = P.data(P.v);
   constexpr int W = 1 + 2 * D;

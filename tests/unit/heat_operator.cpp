@@ -76,7 +76,7 @@ void checkProperties(int order, bool jitter) {
   const double trace = (A - H).trace() * dt;
   double mc = 0;
   for (std::size_t p = 0; p < body.P.size(); ++p)
-    mc += body.P.data(body.P.mass)[p] * s.materials[int(body.P.data(body.P.material)[p])].specific_heat;
+    mc += body.P.data(body.P.mass)[p] * s.materials[int(body.P.integers(body.P.material)[p])].specific_heat;
   MPI_Allreduce(MPI_IN_PLACE, &mc, 1, MPI_DOUBLE, MPI_SUM, comm);
   EXPECT_NEAR(trace, mc, 1e-12 * mc);
 }

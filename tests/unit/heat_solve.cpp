@@ -303,7 +303,7 @@ TEST(HeatSolve, LimiterKeepsRangeAndEnergy) {
   const std::size_t n = r.size();
   std::vector<double> mc(n), fixedT(n, std::numeric_limits<double>::quiet_NaN());
   for (std::size_t p = 0; p < n; ++p)
-    mc[p] = r.body.P.data(r.body.P.mass)[p] * r.s.materials[int(r.body.P.data(r.body.P.material)[p])].specific_heat;
+    mc[p] = r.body.P.data(r.body.P.mass)[p] * r.s.materials[int(r.body.P.integers(r.body.P.material)[p])].specific_heat;
   auto energy = [&] {
     double e = 0;
     for (std::size_t p = 0; p < n; ++p) e += mc[p] * r.theta()[p];

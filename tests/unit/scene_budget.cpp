@@ -1,5 +1,5 @@
 // caldera check's particle count and memory (particleBudget) against what a Simulation of the same
-// scene really holds: the exact particle count, and the doubles per particle against the fields
+// scene really holds: the exact particle count, and the 8-byte words per particle against the fields
 // each effect needs, written out here by hand (docs/output.md), not taken from addSceneFields: a
 // plain elastic scene and a coupled one (sand with plasticity, heat with BDF2 and the affine
 // transfer, phase change: the heat solver's own fields included), in 2D and 3D.
@@ -60,8 +60,8 @@ void expectBudgetMatches(bool coupled) {
   EXPECT_EQ(held, expected);
   int doubles = 0;
   for (const auto& [name, components] : expected) doubles += components;
-  EXPECT_EQ(b.doubles_per_particle, doubles);  // caldera check's estimate
-  EXPECT_EQ(sim.particles().doublesPerParticle(), doubles);
+  EXPECT_EQ(b.words_per_particle, doubles);  // caldera check's estimate
+  EXPECT_EQ(sim.particles().wordsPerParticle(), doubles);
   EXPECT_GT(b.particles, 100u);
 }
 
