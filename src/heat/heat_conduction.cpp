@@ -34,9 +34,10 @@ struct HeatConduction<D>::Impl {
   int rank = 0, ranks = 1;
   HeatSetup setup;
   Particles<D>& P;
-  FieldId T, Tprev = -1;
-  FieldId F = -1;          // the deformation gradient, when mechanics deforms the body
-  FieldId gradT = -1;      // grad theta_p, carried only with heat.transfer = affine
+  FieldId T;
+  std::optional<FieldId> Tprev;  // theta_p^{n-1}, carried only with heat.integrator = bdf2
+  std::optional<FieldId> F;      // the deformation gradient, when mechanics deforms the body
+  std::optional<FieldId> gradT;  // grad theta_p, carried only with heat.transfer = affine
   int order = 1;           // heat.kernel's B-spline order
   int gridWidth = 3;       // the stencil width the grid was activated for (setup.gridKernel)
   double flipWeight = 1;   // 1 = FLIP, 0 = PIC (affine: flip_blend)
@@ -70,7 +71,7 @@ struct HeatConduction<D>::Impl {
   HeatHistory restored;  // from a checkpoint, until the first step has (re)built the geometry
   bool pendingRestore = false;
 
-  Impl(MPI_Comm c, const HeatSetup& s, Particles<D>& p, FieldId t, FieldId f)
+  Impl(MPI_Comm c, const HeatSetup& s, Particles<D>& p, FieldId t, std::optional<FieldId> f)
       : comm(c), setup(s), P(p), T(t), F(f), solver(c, static_cast<int>(s.heat.kernel)) {
     CALDERA_MPI(MPI_Comm_rank(comm, &rank));
     CALDERA_MPI(MPI_Comm_size(comm, &ranks));
@@ -146,11 +147,11 @@ struct HeatConduction<D>::Impl {
     const int C = historyFromParticles ? 2 : 1;
     const Vec<D>* xp = P.template as<Vec<D>>(P.x);
     double* tp = P.data(T);
-    const double* tprev = Tprev >= 0 ? P.data(Tprev) : nullptr;
+    const double* tprev = P.dataIf(Tprev);
     const int* block = geo.hblock.data();
-    if (gradT >= 0 && stepNo == 0)
-      estimateAffineGradients<D, K>(g, particleView(), geo.M, geo.state, tp, P.template as<Vec<D>>(gradT), work);
-    const Vec<D>* gp = gradT >= 0 ? P.template as<Vec<D>>(gradT) : nullptr;
+    if (gradT && stepNo == 0)
+      estimateAffineGradients<D, K>(g, particleView(), geo.M, geo.state, tp, P.template as<Vec<D>>(*gradT), work);
+    const Vec<D>* gp = P.template asIf<Vec<D>>(gradT);
     const std::array<double, 2> bounds = temperatureBounds(comm, setup.heat, setup.walls, geo.np, geo.mc.data(), tp);
     heatKernels<D, K>().energyToGrid(g, particleView(), tp, persistent ? particleLast.data() : nullptr, gp,
                        historyFromParticles ? tprev : nullptr, work);
@@ -216,7 +217,7 @@ struct HeatConduction<D>::Impl {
 
     const std::vector<double> start = cVaries ? std::vector<double>(tp, tp + geo.np) : std::vector<double>();
     heatKernels<D, K>().temperatureToParticles(g, particleView(), geo.state, work.data(), flipWeight, tp,
-                                 Tprev >= 0 ? P.data(Tprev) : nullptr, gradT >= 0 ? P.template as<Vec<D>>(gradT) : nullptr);
+                                 P.dataIf(Tprev), P.template asIf<Vec<D>>(gradT));
     rep.clipped = cVaries ? limitEnthalpies<K>(g, start, bounds, tp)
                           : limitTemperatures<D, K>(comm, g, xp, block, geo.np, geo.mc.data(), geo.fixedT.data(), bounds[0],
                                                     bounds[1], tp, work).clipped;
@@ -303,7 +304,7 @@ struct HeatConduction<D>::Impl {
 
 template <int D>
 HeatConduction<D>::HeatConduction(MPI_Comm comm, const HeatSetup& setup, Particles<D>& particles, FieldId temperature,
-                                  FieldId deformation)
+                                  std::optional<FieldId> deformation)
     : impl_(std::make_unique<Impl>(comm, setup, particles, temperature, deformation)) {}
 
 template <int D>

@@ -42,11 +42,11 @@ template <int D>
 class HeatConduction {
  public:
   // `temperature` is the particle field holding theta_p (K), already seeded. `deformation` is the
-  // deformation gradient F_p when mechanics deforms the body (V_p = det(F_p) V_p^0), or -1 (V_p^0).
+  // deformation gradient F_p when mechanics deforms the body (V_p = det(F_p) V_p^0), or none (V_p^0).
   // The grid must be activated for setup.gridKernel's stencil; heat uses setup.heat.kernel (no
   // wider). Options prefix: "heat_".
   HeatConduction(MPI_Comm comm, const HeatSetup& setup, Particles<D>& particles, FieldId temperature,
-                 FieldId deformation = -1);
+                 std::optional<FieldId> deformation = std::nullopt);
   ~HeatConduction();
 
   // Advances the particle temperatures by dt. `moved` tells whether particles moved since the last

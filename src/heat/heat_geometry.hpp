@@ -79,7 +79,7 @@ struct HeatGeometry {
   // numbering -> ghosts learn it -> lifting. Collective.
   template <class K>
   void build(MPI_Comm comm, const HeatSetup& setup, const std::vector<HeatCoefficients>& coefficients,
-             const Particles<D>& P, FieldId T, FieldId F, int gridWidth, const BlockGrid<D>& g) {
+             const Particles<D>& P, FieldId T, std::optional<FieldId> F, int gridWidth, const BlockGrid<D>& g) {
     grid = &g;
     L = g.localNodes();
     O = g.ownedNodes();
@@ -87,7 +87,7 @@ struct HeatGeometry {
     const Vec<D>* xp = P.template as<Vec<D>>(P.x);
     const double* m = P.data(P.mass);
     const double* V0 = P.data(P.volume0);
-    const Mat<D>* Fp = F >= 0 ? P.template as<Mat<D>>(F) : nullptr;
+    const Mat<D>* Fp = P.template asIf<Mat<D>>(F);
     const double* tp = P.data(T);
     const std::int64_t* material = P.integers(P.material);
     hblock = stencilBlocks<D>(g, xp, np, gridWidth, K::width);

@@ -9,10 +9,11 @@
 #include "material/elasticity.hpp"
 #include "material/materials.hpp"
 #include "material/return_mapping.hpp"
-#include "particles/particles.hpp"
+#include "particles/effect_fields.hpp"
 
 #include <algorithm>
 #include <chrono>
+#include <optional>
 
 namespace caldera {
 
@@ -57,9 +58,10 @@ class SvdLanes {
   double seconds_ = 0;
 };
 
-// The fields the update reads and writes; -1 for those the scene does not have.
+// The fields the update reads and writes; sand's only when a material yields.
 struct ConstitutiveFields {
-  FieldId F, tau, wave_speed, plastic_strain = -1, return_case = -1, dilation = -1;
+  FieldId F, tau, wave_speed;
+  std::optional<SandFields> sand;
 };
 
 // Sand: F <- projected F, tau, plastic strain, return case, wave speed (and the dilation of a
@@ -74,9 +76,9 @@ class PlasticityUpdate {
   PlasticityUpdate(const std::vector<Material>& materials, Particles<D>& P, const ConstitutiveFields& f, At at,
                    Heat heat, PlasticityReport& report, double dt)
       : materials_(materials), F_(P.template as<Mat<D>>(f.F)), tau_(P.template as<Mat<D>>(f.tau)),
-        material_(P.integers(P.material)), c_(P.data(f.wave_speed)), eps_(f.plastic_strain >= 0 ? P.data(f.plastic_strain) : nullptr),
-        kind_(f.return_case >= 0 ? P.integers(f.return_case) : nullptr),
-        dilation_(f.dilation >= 0 ? P.data(f.dilation) : nullptr), at_(at), heat_(heat), report_(report), dt_(dt) {}
+        material_(P.integers(P.material)), c_(P.data(f.wave_speed)),
+        eps_(f.sand ? P.data(f.sand->plastic_strain) : nullptr), dilation_(P.dataIf(f.sand ? f.sand->dilation : std::nullopt)),
+        kind_(f.sand ? P.integers(f.sand->return_case) : nullptr), at_(at), heat_(heat), report_(report), dt_(dt) {}
 
   void operator()(std::size_t p) {
     if (!materials_[static_cast<int>(material_[p])].yield) return;

@@ -9,6 +9,7 @@
 #include <Eigen/StdVector>
 #include <cstdint>
 #include <cstring>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <type_traits>
@@ -102,6 +103,11 @@ class Particles {
   }
   double* data(FieldId f) { return as<double>(f); }
   const double* data(FieldId f) const { return as<double>(f); }
+  // An optional field's values: nullptr when the effect that adds it is off.
+  double* dataIf(std::optional<FieldId> f) { return f ? data(*f) : nullptr; }
+  const double* dataIf(std::optional<FieldId> f) const { return f ? data(*f) : nullptr; }
+  template <class T> T* asIf(std::optional<FieldId> f) { return f ? as<T>(*f) : nullptr; }
+  template <class T> const T* asIf(std::optional<FieldId> f) const { return f ? as<T>(*f) : nullptr; }
   // The values of an integer field.
   std::int64_t* integers(FieldId f) { return integer(f).data(); }
   const std::int64_t* integers(FieldId f) const { return const_cast<Particles*>(this)->integer(f).data(); }

@@ -150,7 +150,7 @@ std::vector<std::uint64_t> countParticles(const Scene& scene) {
 }
 
 template <int D>
-void seedBodies(MPI_Comm comm, const Scene& scene, Particles<D>& P, FieldId temperature) {
+void seedBodies(MPI_Comm comm, const Scene& scene, Particles<D>& P, std::optional<FieldId> temperature) {
   int rank, size;
   CALDERA_MPI(MPI_Comm_rank(comm, &rank));
   CALDERA_MPI(MPI_Comm_size(comm, &size));
@@ -185,11 +185,11 @@ void seedBodies(MPI_Comm comm, const Scene& scene, Particles<D>& P, FieldId temp
     P.data(P.volume0)[p] = kept[q].volume;
     P.template as<Vec<D>>(P.x)[p] = kept[q].x;
     P.template as<Vec<D>>(P.v)[p] = kept[q].v;
-    if (temperature >= 0) P.data(temperature)[p] = kept[q].temperature;
+    if (temperature) P.data(*temperature)[p] = kept[q].temperature;
   }
 }
 
-template void seedBodies<2>(MPI_Comm, const Scene&, Particles<2>&, FieldId);
-template void seedBodies<3>(MPI_Comm, const Scene&, Particles<3>&, FieldId);
+template void seedBodies<2>(MPI_Comm, const Scene&, Particles<2>&, std::optional<FieldId>);
+template void seedBodies<3>(MPI_Comm, const Scene&, Particles<3>&, std::optional<FieldId>);
 
 }  // namespace caldera

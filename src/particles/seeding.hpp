@@ -27,9 +27,9 @@ double estimateParticles(const Scene& scene);
 void visitSeeds(const Scene& scene, std::size_t b, const std::function<void(const double* x, double temperature)>& visit);
 
 // Adds this rank's share of every body's particles: id, material, mass, volume0, position,
-// velocity, and the initial temperature when `temperature` is a valid field id. A stop signal
+// velocity, and the initial temperature when heat gives its `temperature` field. A stop signal
 // (core/stop_flag.hpp) during the loops throws StoppedDuringSetup on every rank. Collective.
 template <int D>
-void seedBodies(MPI_Comm comm, const Scene& scene, Particles<D>& particles, FieldId temperature);
+void seedBodies(MPI_Comm comm, const Scene& scene, Particles<D>& particles, std::optional<FieldId> temperature);
 
 }  // namespace caldera

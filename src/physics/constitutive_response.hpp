@@ -20,16 +20,17 @@ class ConstitutiveResponse {
   };
 
   ConstitutiveResponse(MPI_Comm comm, const Scene& scene, const std::vector<Material>& materials,
-                       const ConstitutiveFields& fields, FieldId temperature, FieldId liquidFraction)
-      : comm_(comm), materials_(materials), fields_(fields), temperature_(temperature),
-        liquidFraction_(liquidFraction), expansion_(scene.has(Effect::ThermalExpansion)),
+                       const ConstitutiveFields& fields, std::optional<FieldId> temperature,
+                       std::optional<PhaseFields> phase)
+      : comm_(comm), materials_(materials), fields_(fields), temperature_(temperature), phase_(phase),
+        expansion_(scene.has(Effect::ThermalExpansion)),
         heating_(scene.has(Effect::PlasticHeating)) {
     bool tables = false;
     for (const auto& m : scene.materials) tables |= !m.tables.empty();
-    thermal_ = expansion_ || heating_ || scene.has(Effect::PhaseChange) || (temperature >= 0 && tables);
+    thermal_ = expansion_ || heating_ || scene.has(Effect::PhaseChange) || (temperature && tables);
   }
 
-  bool sand() const { return fields_.return_case >= 0; }
+  bool sand() const { return fields_.sand.has_value(); }
 
   // Updates the particles that sweep(update) hands to update(p) (G2P in the step, a plain loop at
   // set-up); dt is the step that led to these states (μ(I)'s rate). Collective: the report and the
@@ -46,8 +47,8 @@ class ConstitutiveResponse {
     e = base.elasticity;
     stretch = 1;
     if (!thermal_) return;
-    const double theta = P.data(temperature_)[p];
-    e = materialAt(base, theta, liquidFraction_ >= 0 ? P.data(liquidFraction_)[p] : 0).elasticity;
+    const double theta = P.data(*temperature_)[p];
+    e = materialAt(base, theta, phase_ ? P.data(phase_->liquid_fraction)[p] : 0).elasticity;
     if (expansion_) stretch = thermalStretch(*base.spec, theta);
   }
 
@@ -61,8 +62,8 @@ class ConstitutiveResponse {
     const std::int64_t* material = P.integers(P.material);
     const double* mass = P.data(P.mass);
     const double* V0 = P.data(P.volume0);
-    double* theta = temperature_ >= 0 ? P.data(temperature_) : nullptr;
-    const double* liquid = liquidFraction_ >= 0 ? P.data(liquidFraction_) : nullptr;
+    double* theta = P.dataIf(temperature_);
+    const double* liquid = phase_ ? P.data(phase_->liquid_fraction) : nullptr;
     double dissipated = 0;
     PlasticityReport report;
     // The parameters of particle p (at its temperature when couplings are on) and its thermal stretch.
@@ -112,7 +113,8 @@ class ConstitutiveResponse {
   MPI_Comm comm_;
   const std::vector<Material>& materials_;
   ConstitutiveFields fields_;
-  FieldId temperature_, liquidFraction_;
+  std::optional<FieldId> temperature_;
+  std::optional<PhaseFields> phase_;
   bool expansion_, heating_, thermal_ = false;
   PlasticityReport report_;
   double plasticHeat_ = 0;
@@ -120,11 +122,10 @@ class ConstitutiveResponse {
 
 // Latent heat between the temperature and the phase buffer of every particle (phase change).
 template <int D>
-void changePhase(const std::vector<Material>& materials, Particles<D>& P, FieldId temperature, FieldId latentHeat,
-                 FieldId liquidFraction) {
+void changePhase(const std::vector<Material>& materials, Particles<D>& P, FieldId temperature, const PhaseFields& phase) {
   double* theta = P.data(temperature);
-  double* buffer = P.data(latentHeat);
-  double* liquid = P.data(liquidFraction);
+  double* buffer = P.data(phase.latent_heat);
+  double* liquid = P.data(phase.liquid_fraction);
   const std::int64_t* material = P.integers(P.material);
   const double* mass = P.data(P.mass);
   for (std::size_t p = 0; p < P.size(); ++p) {

@@ -28,8 +28,8 @@ Totals Simulation<D>::totals() const {
     x3.head<D>() = x[p];
     v3.head<D>() = v[p];
     Eigen::Vector3d L = m[p] * x3.cross(v3);
-    if (mechanics_) {
-      const Mat<D>& C = P_.template as<Mat<D>>(mechanics_->C)[p];
+    if (fields_.mechanics) {
+      const Mat<D>& C = P_.template as<Mat<D>>(fields_.mechanics->C)[p];
       if constexpr (D == 2) {
         L[2] += m[p] * s * (C(1, 0) - C(0, 1));
       } else {
@@ -38,14 +38,14 @@ Totals Simulation<D>::totals() const {
         L[2] += m[p] * s * (C(1, 0) - C(0, 1));
       }
       local[10] += V0[p] * energyDensity<D>(materials_[static_cast<int>(material[p])].elasticity,
-                                            P_.template as<Mat<D>>(mechanics_->F)[p]);
+                                            P_.template as<Mat<D>>(fields_.mechanics->F)[p]);
     }
     local[0] += m[p];
     for (int a = 0; a < 3; ++a) {
       local[1 + a] += m[p] * v3[a];
       local[4 + a] += L[a];
     }
-    if (latentHeat_ >= 0) local[11] += P_.data(latentHeat_)[p];
+    if (fields_.phase) local[11] += P_.data(fields_.phase->latent_heat)[p];
     local[7] += 0.5 * m[p] * v[p].squaredNorm();
     local[8] -= m[p] * gravity_.dot(x[p]);
     local[9] += 1;
@@ -69,7 +69,7 @@ template <int D>
 std::string Simulation<D>::energyLine(const Totals& t) const {
   std::ostringstream os;
   os << std::setprecision(4) << "kinetic " << t.kinetic;
-  if (mechanics_) os << ", elastic " << t.elastic;
+  if (fields_.mechanics) os << ", elastic " << t.elastic;
   if (scene_.has(Effect::Gravity)) os << ", potential " << t.potential;
   if (heat_) os << ", thermal " << t.thermal;
   return os.str();
@@ -103,7 +103,7 @@ std::string Simulation<D>::summary() const {
   os << "\n";
   if (heat_) {
     os << "heat: " << heatSolves_ << " solves";
-    if (mechanics_)
+    if (fields_.mechanics)
       os << " (" << (scene_.heat.dt > 0 ? "heat.dt " + std::to_string(scene_.heat.dt) + " s"
                                         : "every " + std::to_string(heatEvery_) + " mechanics steps")
          << ")";

@@ -32,7 +32,7 @@ template <int D>
 void Simulation<D>::checkpoint(const std::string& path) const {
   CheckpointState state{time_, step_, lastDt_, frame_, std::nullopt};
   if (heat_) {
-    state.heat = heat_->history(mechanics_.has_value());  // mechanics moves particles after every solve
+    state.heat = heat_->history(fields_.mechanics.has_value());  // mechanics moves particles after every solve
     state.heat->plastic_heat = plasticHeat();
     state.heat->heat_lag = heatLag_;
     state.heat->heat_lag_steps = heatLagSteps_;
@@ -52,7 +52,7 @@ void Simulation<D>::restore(const std::string& path) {
   if (!same) throw InputError(path + ": the checkpoint's particle fields do not match this scene's effects");
   checkRestoredState<D>(comm_, path, c.particles, lattice_.lower, domainUpper(),
                         static_cast<int>(materials_.size()));
-  if (temperature_ >= 0 && !c.state.heat) throw InputError(path + ": the checkpoint holds no heat state (group /heat)");
+  if (fields_.temperature && !c.state.heat) throw InputError(path + ": the checkpoint holds no heat state (group /heat)");
   checkCheckpointState(path, c.state, scene_);
   P_ = std::move(c.particles);
   time_ = c.state.time;

@@ -38,21 +38,20 @@ SceneFields<D> addSceneFields(const Scene& scene, const std::vector<Material>& m
     f.mechanics = MomentumFields<D>{P.add("F", D * D, FieldKind::Real, "1"), P.add("C", D * D, FieldKind::Real, "1/s"),
                                     P.add("stress", D * D, FieldKind::Real, "Pa")};
     f.waveSpeed = P.add("wave_speed", 1, FieldKind::Real, "m/s");
-    bool sand = false;
-    for (const auto& m : materials) sand |= m.yield.has_value();
-    if (sand) {
-      f.plasticStrain = P.add("plastic_strain", 1, FieldKind::Real, "1");
-      f.returnCase = P.add("return_case", 1, FieldKind::Integer, "1");
+    bool sand = false, correction = false;
+    for (const auto& m : materials) {
+      sand |= m.yield.has_value();
+      correction |= m.yield && m.spec->volume_correction;
     }
-    bool correction = false;
-    for (const auto& m : materials) correction |= m.yield && m.spec->volume_correction;
-    if (correction) f.dilation = P.add("dilation", 1, FieldKind::Real, "1");  // ln J_P stored at the tip
+    if (sand)
+      f.sand = SandFields{P.add("plastic_strain", 1, FieldKind::Real, "1"), P.add("return_case", 1, FieldKind::Integer, "1"),
+                          std::nullopt};
+    if (correction) f.sand->dilation = P.add("dilation", 1, FieldKind::Real, "1");  // ln J_P stored at the tip
   }
   if (scene.has(Effect::Heat)) f.temperature = P.add("temperature", 1, FieldKind::Real, "K");
-  if (scene.has(Effect::PhaseChange)) {
-    f.latentHeat = P.add("latent_heat", 1, FieldKind::Real, D == 2 ? "J/m" : "J");  // L m f; 2D: per metre of depth
-    f.liquidFraction = P.add("liquid_fraction", 1, FieldKind::Real, "1");
-  }
+  if (scene.has(Effect::PhaseChange))  // latent heat L m f (2D: per metre of depth), liquid fraction f
+    f.phase = PhaseFields{P.add("latent_heat", 1, FieldKind::Real, D == 2 ? "J/m" : "J"),
+                          P.add("liquid_fraction", 1, FieldKind::Real, "1")};
   // The heat solver's own fields (the affine transfer's gradient, BDF2's history); HeatConduction
   // finds them here, so a restore and the memory estimate see them.
   if (scene.has(Effect::Heat) && scene.heat.transfer == HeatTransfer::Affine)
@@ -96,29 +95,24 @@ Simulation<D>::Simulation(MPI_Comm comm, const Scene& scene, Blank)
   if (scene.dimension != D) throw InputError(scene.file + ": scene is " + std::to_string(scene.dimension) + "D");
   if (scene.has(Effect::Gravity)) gravity_ = toVec<D>(scene.gravity);
   heatEvery_ = scene.heat.every > 0 ? scene.heat.every : kDefaultHeatEvery;
-  const SceneFields<D> f = addSceneFields<D>(scene_, materials_, P_);  // fields of the enabled effects only
-  mechanics_ = f.mechanics;
-  waveSpeed_ = f.waveSpeed;
-  temperature_ = f.temperature;
-  latentHeat_ = f.latentHeat;
-  liquidFraction_ = f.liquidFraction;
-  if (mechanics_) {
-    const ConstitutiveFields c{mechanics_->F, mechanics_->stress, waveSpeed_, f.plasticStrain, f.returnCase, f.dilation};
-    response_ = std::make_unique<ConstitutiveResponse<D>>(comm_, scene_, materials_, c, temperature_, liquidFraction_);
-    momentum_ = std::make_unique<MomentumIntegrator<D>>(comm_, scene_, grid_, *mechanics_, *response_, timers_);
+  fields_ = addSceneFields<D>(scene_, materials_, P_);  // fields of the enabled effects only
+  if (const auto& mechanics = fields_.mechanics) {
+    const ConstitutiveFields c{mechanics->F, mechanics->stress, *fields_.waveSpeed, fields_.sand};
+    response_ = std::make_unique<ConstitutiveResponse<D>>(comm_, scene_, materials_, c, fields_.temperature, fields_.phase);
+    momentum_ = std::make_unique<MomentumIntegrator<D>>(comm_, scene_, grid_, *mechanics, *response_, timers_);
   }
 }
 
 template <int D>
 Simulation<D>::Simulation(MPI_Comm comm, const Scene& scene) : Simulation(comm, scene, Blank{}) {
-  seedBodies<D>(comm_, scene_, P_, temperature_);
-  if (mechanics_) {
-    Mat<D>* F = P_.template as<Mat<D>>(mechanics_->F);
+  seedBodies<D>(comm_, scene_, P_, fields_.temperature);
+  if (fields_.mechanics) {
+    Mat<D>* F = P_.template as<Mat<D>>(fields_.mechanics->F);
     for (std::size_t p = 0; p < P_.size(); ++p) F[p].setIdentity();
   }
   // A moving body reaching into a wall layer would be pushed out onto the wall plane at the first
   // step. (Particles that do not move may sit in the layer: a heat-only body on a heated floor.)
-  if (mechanics_) {
+  if (fields_.mechanics) {
     const WallPlanes<D> planes(scene_);
     long inLayers = 0;
     for (std::size_t p = 0; p < P_.size(); ++p) inLayers += !planes.inside(P_.template as<Vec<D>>(P_.x)[p]);
@@ -127,7 +121,7 @@ Simulation<D>::Simulation(MPI_Comm comm, const Scene& scene) : Simulation(comm, 
   }
 
   setUp();
-  if (mechanics_) {  // the stress of the seeded state (set-up, not a step: no stage time)
+  if (fields_.mechanics) {  // the stress of the seeded state (set-up, not a step: no stage time)
     response_->update(P_, 0.0, [&](auto& update) {
       for (std::size_t p = 0; p < P_.size(); ++p) update(p);
     });
@@ -144,8 +138,10 @@ template <int D>
 void Simulation<D>::setUp() {
   distribution_.partition(P_);
   distribution_.activateGrid(P_);
-  if (temperature_ >= 0)
-    heat_ = std::make_unique<HeatConduction<D>>(comm_, HeatSetup::of(scene_), P_, temperature_, mechanics_ ? mechanics_->F : -1);
+  if (const auto& T = fields_.temperature) {
+    const std::optional<FieldId> F = fields_.mechanics ? std::optional(fields_.mechanics->F) : std::nullopt;
+    heat_ = std::make_unique<HeatConduction<D>>(comm_, HeatSetup::of(scene_), P_, *T, F);
+  }
 }
 
 template <int D>
@@ -187,8 +183,8 @@ double Simulation<D>::stableTimeStep() const {
   // value a step reads, so that a NaN or infinity anywhere (std::max would drop a NaN) shows up.
   const Vec<D>* x = P_.template as<Vec<D>>(P_.x);
   const Vec<D>* v = P_.template as<Vec<D>>(P_.v);
-  const double* c = waveSpeed_ >= 0 ? P_.data(waveSpeed_) : nullptr;
-  const double* theta = temperature_ >= 0 ? P_.data(temperature_) : nullptr;
+  const double* c = P_.dataIf(fields_.waveSpeed);
+  const double* theta = P_.dataIf(fields_.temperature);
   double v2max = 0, cmax = 0, probe = 0;
   for (std::size_t p = 0; p < P_.size(); ++p) {
     const double v2 = v[p].squaredNorm();
@@ -227,7 +223,7 @@ double Simulation<D>::stableTimeStep() const {
                          std::to_string(id) + " has a non-finite " + kBadNames[field] +
                          (field == WaveSpeed ? " (its deformation gradient or stress went bad)" : ""));
   }
-  if (!mechanics_) return scene_.heat.dt > 0 ? scene_.heat.dt : scene_.dt_max;
+  if (!fields_.mechanics) return scene_.heat.dt > 0 ? scene_.heat.dt : scene_.dt_max;
   // Backward Euler is stable at any step: only the motion limits it (a particle crosses at most
   // cfl cells), not the elastic wave speed.
   const bool implicit = scene_.momentum_integrator == MomentumIntegration::Implicit;
@@ -244,9 +240,9 @@ double Simulation<D>::step(double dt, bool syncHeat) {
     dt = momentum_->solveGrid(P_, dt);  // the grid velocities at t + dt (walls included)
   }
   if (heat_ && heatDue(dt, syncHeat && dt == requested)) solveHeat(momentum_ != nullptr);
-  if (latentHeat_ >= 0) {
+  if (fields_.phase) {
     auto t = timers_.scope(Stage::Couplings);
-    changePhase<D>(materials_, P_, temperature_, latentHeat_, liquidFraction_);
+    changePhase<D>(materials_, P_, *fields_.temperature, *fields_.phase);
   }
   if (momentum_) momentum_->toParticles(P_, dt);  // G2P, F, and the constitutive update
   time_ += dt;
@@ -279,7 +275,7 @@ template <int D>
 bool Simulation<D>::heatDue(double dt, bool sync) {
   heatLag_ += dt;
   ++heatLagSteps_;
-  if (!mechanics_ || sync) return true;
+  if (!fields_.mechanics || sync) return true;
   if (scene_.heat.dt > 0) return heatLag_ >= (1 - 1e-9) * scene_.heat.dt;
   return heatLagSteps_ >= heatEvery_;
 }

@@ -5,7 +5,7 @@
 #include "grid/block_grid.hpp"
 #include "heat/heat_conduction.hpp"
 #include "scene/scene.hpp"
-#include "particles/particles.hpp"
+#include "particles/effect_fields.hpp"
 #include "material/materials.hpp"
 #include "mechanics/backward_euler.hpp"
 #include "mechanics/momentum_integrator.hpp"
@@ -61,12 +61,14 @@ struct RunEstimate {
 // Where a run of the scene writes its checkpoint (and a restart looks for it by default).
 inline std::string checkpointPath(const Scene& scene) { return scene.output_directory + "/checkpoint.h5"; }
 
-// The particle fields of the enabled effects (-1 / empty when an effect is off).
+// The particle fields of the enabled effects: a bundle per effect, engaged when the scene has it.
 template <int D>
 struct SceneFields {
   std::optional<MomentumFields<D>> mechanics;
-  FieldId waveSpeed = -1, plasticStrain = -1, returnCase = -1, dilation = -1;
-  FieldId temperature = -1, latentHeat = -1, liquidFraction = -1;
+  std::optional<FieldId> waveSpeed;  // with mechanics: from the current state (sets the explicit dt)
+  std::optional<SandFields> sand;    // with mechanics and a material that yields
+  std::optional<FieldId> temperature;
+  std::optional<PhaseFields> phase;
 };
 
 template <int D>
@@ -181,16 +183,14 @@ class Simulation {
   StageTimers timers_;
   ParticleDistribution<D> distribution_;  // the partition, migration and grid reuse
 
+  SceneFields<D> fields_;  // the particle fields of the enabled effects
+
   // mechanics (present only with the mechanics effect)
-  std::optional<MomentumFields<D>> mechanics_;
-  FieldId waveSpeed_ = -1;  // per particle, from the current state (sets the explicit dt)
   std::unique_ptr<ConstitutiveResponse<D>> response_;
   std::unique_ptr<MomentumIntegrator<D>> momentum_;
   static inline const PlasticityReport kNoPlasticity{};
 
   // heat (present only with the heat effect)
-  FieldId temperature_ = -1;
-  FieldId latentHeat_ = -1, liquidFraction_ = -1;  // phase change
   std::unique_ptr<HeatConduction<D>> heat_;
   HeatStepReport heatReport_;
   long heatIterations_ = 0, heatSolves_ = 0;

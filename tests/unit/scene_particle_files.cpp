@@ -112,8 +112,9 @@ TEST(ParticleFiles, BodyKeysTheFileOverridesAreErrors) {
 template <int D>
 Particles<D> seed(const Scene& s, FieldId* temperature = nullptr) {
   Particles<D> P;
-  const FieldId T = s.has(Effect::Heat) ? P.add("temperature", 1, FieldKind::Real, "K") : -1;
-  if (temperature) *temperature = T;
+  std::optional<FieldId> T;
+  if (s.has(Effect::Heat)) T = P.add("temperature", 1, FieldKind::Real, "K");
+  if (temperature) *temperature = T.value_or(-1);
   seedBodies<D>(PETSC_COMM_WORLD, s, P, T);
   return P;
 }
