@@ -1,6 +1,7 @@
 #include "scene/grid_limits.hpp"
 
 #include "scene/scene.hpp"
+#include "scene/schema.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -12,11 +13,11 @@ std::string blockSizeProblem(const Scene& s) {
   const int B = s.block_size, order = static_cast<int>(s.kernel);
   const bool power = B > 0 && (B & (B - 1)) == 0;
   if (power && B >= order) return "";
-  const char* kernels[] = {"linear", "quadratic", "cubic"};
+  const double largest = schema::row("domain.block_size").range->hi;
   std::ostringstream os;
-  os << "must be a power of two covering the " << kernels[order - 1] << " kernel's reach of "
+  os << "must be a power of two covering the " << kernelName(s.kernel) << " kernel's reach of "
      << order << " node(s) past a block (allowed:";
-  for (int b = 1; b <= 64; b *= 2)
+  for (int b = 1; b <= largest; b *= 2)
     if (b >= order) os << " " << b;
   os << "), got " << B;
   return os.str();

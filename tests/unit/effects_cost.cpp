@@ -40,17 +40,6 @@ std::string scene(const std::string& effects, bool sand, const std::string& tran
   return os.str();
 }
 
-// The log stages a Simulation's work can run in: PETSc's main stage and the step's stages.
-std::vector<PetscLogStage> allStages() {
-  std::vector<PetscLogStage> stages{0};
-  for (int s = 0; s < static_cast<int>(Stage::Count); ++s) {
-    PetscLogStage id = -1;
-    PetscLogStageGetId(stageName(static_cast<Stage>(s)), &id);
-    if (id >= 0) stages.push_back(id);
-  }
-  return stages;
-}
-
 struct EffectRun {
   std::set<std::string> fields;
   long calls[static_cast<int>(Stage::Count)];
@@ -67,7 +56,7 @@ EffectRun run(const std::string& effects, bool sand = false, int steps = 5, cons
   using testing::petscLive;
   const long ksp0 = petscCreated(KSP_CLASSID), mat0 = petscCreated(MAT_CLASSID), vec0 = petscCreated(VEC_CLASSID);
   const long kspLive0 = petscLive(KSP_CLASSID), matLive0 = petscLive(MAT_CLASSID), vecLive0 = petscLive(VEC_CLASSID);
-  const long solves0 = testing::eventCount("KSPSolve", allStages());
+  const long solves0 = testing::eventCount("KSPSolve");
   EffectRun r;
   {
     Simulation<2> sim(PETSC_COMM_WORLD, parseScene(scene(effects, sand, transfer), "effects.yaml"));
@@ -82,7 +71,7 @@ EffectRun run(const std::string& effects, bool sand = false, int steps = 5, cons
   r.kspLive = petscLive(KSP_CLASSID) - kspLive0;
   r.matLive = petscLive(MAT_CLASSID) - matLive0;
   r.vecLive = petscLive(VEC_CLASSID) - vecLive0;
-  r.solves = testing::eventCount("KSPSolve", allStages()) - solves0;
+  r.solves = testing::eventCount("KSPSolve") - solves0;
   // Whatever the Simulation created, it destroyed.
   EXPECT_EQ(r.kspLive, 0);
   EXPECT_EQ(r.matLive, 0);
