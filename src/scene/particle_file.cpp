@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "core/error.hpp"
+#include "scene/schema.hpp"
 #include "scene/yaml_check.hpp"
 
 namespace caldera {
@@ -110,7 +111,7 @@ ParticleFile readParticleFile(const std::string& path, int dimension, const std:
       if (c < n && !range.contains(row[c]))
         fail(lineNo, "column " + file.columns[c] + ": must be " + range.text() + ", got " + cells[c]);
     };
-    require(tc, yamlcheck::atLeast(0));
+    require(tc, *schema::row("bodies[].temperature").range);  // the range of a body's temperature
     require(mc, yamlcheck::positive());
     require(Vc, yamlcheck::positive());
     ParticleRow p;

@@ -98,6 +98,9 @@ std::string supportByKernel() {
   return s;
 }
 
+// One row per key. The function names the type (number, integer, flag, text, choice, vector, and
+// the lists numbers, choices, maps); value(s.x) quotes the initialiser of a Scene member, value("x")
+// is a default the Scene has no member for, words() a rule the reader computes, none() not set.
 std::vector<Key> buildTable() {
   const Scene s;  // the defaults: each initialiser once, in scene.hpp
   const HeatSpec& h = s.heat;
