@@ -65,6 +65,13 @@ void ParticleDistribution<D>::partition(Particles<D>& P) {
 }
 
 template <int D>
+void ParticleDistribution<D>::partition(Particles<D>& P, const Partition& kept) {
+  partition_ = kept;
+  gridStale_ = true;
+  distribute(P);
+}
+
+template <int D>
 std::vector<std::pair<BlockKey, double>> ParticleDistribution<D>::blockWeights(const Particles<D>& P) const {
   std::unordered_map<BlockKey, double> weight;
   const Vec<D>* x = P.template as<Vec<D>>(P.x);

@@ -36,6 +36,9 @@ class ParticleDistribution {
 
   // The first partition of particles that are anywhere (seeded or restored). Collective.
   void partition(Particles<D>& P);
+  // Restored particles on the partition their run had (the same on every rank, of this rank
+  // count): the run continues as it would have without the restart. Collective.
+  void partition(Particles<D>& P, const Partition& kept);
   // Migrates every particle to the owner of its base block; returns the ranks it exchanged with.
   // Collective.
   std::vector<int> distribute(Particles<D>& P);

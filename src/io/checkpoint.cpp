@@ -10,6 +10,7 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -19,6 +20,7 @@
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
+#include <unordered_map>
 #include <utility>
 #include <vector>
 
@@ -70,6 +72,82 @@ std::vector<std::string> splitNames(const std::string& s) {
   return out;
 }
 
+// Block keys are stored as int64 of the same bits (~0, a cut that leaves a rank nothing, is -1).
+std::int64_t storedKey(BlockKey k) {
+  std::int64_t v;
+  std::memcpy(&v, &k, sizeof v);
+  return v;
+}
+BlockKey keyOf(std::int64_t v) {
+  BlockKey k;
+  std::memcpy(&k, &v, sizeof k);
+  return k;
+}
+
+// The group /partition (docs/output.md, "Checkpoints"). Every rank holds the same partition;
+// rank 0 writes the rows. Collective.
+void writePartition(MPI_Comm comm, hid_t file, const std::string& path, const SavedPartition& saved) {
+  int rank = 0;
+  CALDERA_MPI(MPI_Comm_rank(comm, &rank));
+  h5::Id group = h5::createGroup(file, "partition", path);
+  h5::writeAttribute(group, "ranks", std::int64_t(saved.ranks()), path);
+  h5::writeAttribute(group, "partitioner", saved.partitioner, path);
+  h5::writeAttribute(group, "block_size", std::int64_t(saved.block_size), path);
+  std::vector<std::int64_t> cuts;
+  for (BlockKey k : saved.blocks.cuts()) cuts.push_back(storedKey(k));
+  std::vector<std::pair<BlockKey, int>> owners(saved.blocks.assigned().begin(), saved.blocks.assigned().end());
+  std::sort(owners.begin(), owners.end());  // the file does not depend on the map's order
+  std::vector<std::int64_t> blocks, ranks;
+  for (const auto& [key, owner] : owners) {
+    blocks.push_back(storedKey(key));
+    ranks.push_back(owner);
+  }
+  h5::writeAttribute(group, "assigned", std::int64_t(owners.size()), path);
+  // Only datasets with rows: HDF5 has no empty contiguous dataset.
+  const auto write = [&](const char* name, const std::vector<std::int64_t>& rows) {
+    if (rows.empty()) return;
+    h5::writeRows(group, name, {hsize_t(rows.size())}, 0, rank == 0 ? hsize_t(rows.size()) : 0, rows.data(), path);
+  };
+  write("cuts", cuts);
+  write("assigned_blocks", blocks);
+  write("assigned_ranks", ranks);
+}
+
+// Collective; every rank reads the whole partition. Throws InputError naming the path for a
+// missing group or dataset, or a partition no run can have made.
+SavedPartition readPartition(hid_t file, const std::string& path) {
+  const std::string where = "checkpoint " + path + ": ";
+  if (!h5::exists(file, "partition", path)) throw InputError(where + "no partition (group /partition; damaged file)");
+  h5::Id group = h5::openGroup(file, "partition", path);
+  SavedPartition saved;
+  const std::int64_t ranks = h5::readIntAttribute(group, "ranks", path);
+  const std::int64_t assigned = h5::readIntAttribute(group, "assigned", path);
+  saved.partitioner = h5::readStringAttribute(group, "partitioner", path);
+  saved.block_size = static_cast<int>(h5::readIntAttribute(group, "block_size", path));
+  if (ranks < 1 || assigned < 0) throw InputError(where + "partition of " + std::to_string(ranks) + " ranks (damaged file)");
+  const auto read = [&](const char* name, std::int64_t rows) {
+    if (rows == 0) return std::vector<std::int64_t>{};
+    if (!h5::exists(group, name, path)) throw InputError(where + "dataset partition/" + name + " missing");
+    h5::Id dset = h5::openDataset(group, name, path);
+    if (h5::shape(dset, path) != std::vector<hsize_t>{hsize_t(rows)})
+      throw InputError(where + "dataset partition/" + name + " has the wrong size (damaged file)");
+    return h5::readAllInt(dset, path);
+  };
+  std::vector<BlockKey> cuts;
+  for (std::int64_t v : read("cuts", ranks - 1)) cuts.push_back(keyOf(v));
+  if (!std::is_sorted(cuts.begin(), cuts.end())) throw InputError(where + "partition/cuts descend (damaged file)");
+  const std::vector<std::int64_t> blocks = read("assigned_blocks", assigned), owners = read("assigned_ranks", assigned);
+  std::unordered_map<BlockKey, int> explicitOwners;
+  for (std::size_t k = 0; k < blocks.size(); ++k) {
+    if (owners[k] < 0 || owners[k] >= ranks)
+      throw InputError(where + "partition/assigned_ranks holds rank " + std::to_string(owners[k]) + " of " +
+                       std::to_string(ranks) + " (damaged file)");
+    explicitOwners[keyOf(blocks[k])] = static_cast<int>(owners[k]);
+  }
+  saved.blocks = Partition(std::move(cuts), std::move(explicitOwners));
+  return saved;
+}
+
 }  // namespace
 
 template <int D>
@@ -105,6 +183,7 @@ void writeCheckpoint(MPI_Comm comm, const std::string& path, const Particles<D>&
     });
     writeParticleGroup<D>(comm, file, tmp, order, total);
     if (state.heat) h5::agree(comm, [&] { writeHeatHistory(comm, file, tmp, *state.heat); });
+    h5::agree(comm, [&] { writePartition(comm, file, tmp, state.partition); });
     h5::agree(comm, [&] { h5::check(H5Fflush(file, H5F_SCOPE_GLOBAL), tmp, "H5Fflush"); });
     pauseInWriteForTests(rank, path, tmp);
   });
@@ -225,6 +304,7 @@ Checkpoint<D> readCheckpoint(MPI_Comm comm, const std::string& path) {
       p.resize(n);
       group.reset();
       if (h5::exists(file, "heat", path)) out.state.heat = readHeatHistory(comm, file, path);
+      out.state.partition = readPartition(file, path);
       file.close(path, "file");  // collective: before any rank-local check can throw
       const double* ids = p.data(p.id);
       for (std::size_t q = 0; q < n; ++q)

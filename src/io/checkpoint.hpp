@@ -1,11 +1,13 @@
 // Checkpoints: the complete particle state plus time, step, dt and frame in one HDF5 file whose
-// layout does not depend on the rank count (particles in id order, see io/redistribute.hpp).
+// layout does not depend on the rank count (particles in id order, see io/redistribute.hpp), and
+// the partition of the blocks the run had (a restart on the same rank count keeps it).
 // Written atomically: <path>.tmp, flush + close, fsync the file, rename over <path>, fsync the
 // directory. A crash at any point leaves either the previous checkpoint or the new one.
 // Format: docs/output.md, "Checkpoints".
 #pragma once
 #include "core/types.hpp"
 #include "heat/heat_history.hpp"
+#include "parallel/partition.hpp"
 #include "particles/particles.hpp"
 
 #include <mpi.h>
@@ -16,7 +18,17 @@
 namespace caldera {
 
 inline constexpr const char* kCheckpointFormat = "caldera-checkpoint";
-inline constexpr int kCheckpointVersion = 2;  // 2: /heat holds the per-solve operator measurement
+// 2: /heat holds the per-solve operator measurement; 3: the group /partition
+inline constexpr int kCheckpointVersion = 3;
+
+// The partition of the blocks when the checkpoint was written (group /partition), with what it
+// was made for: its rank count (cuts + 1), the scene's partitioner and block size.
+struct SavedPartition {
+  Partition blocks;
+  std::string partitioner;
+  int block_size = 0;
+  int ranks() const { return static_cast<int>(blocks.cuts().size()) + 1; }
+};
 
 // Scalars of the simulation state stored beside the particles.
 struct CheckpointState {
@@ -25,6 +37,7 @@ struct CheckpointState {
   double dt = 0;
   int frame = 0;
   std::optional<HeatHistory> heat;  // scenes with heat: the group /heat (io/heat_checkpoint.hpp)
+  SavedPartition partition;
 };
 
 // The scene a checkpoint was written for: the file's text and its hash (checkpoints written before
@@ -53,8 +66,8 @@ void writeCheckpoint(MPI_Comm comm, const std::string& path, const Particles<D>&
 
 // Collective, any rank count. Rank r receives ids [r·N/P, (r+1)·N/P). Throws InputError naming
 // the path and the reason for: a missing file, a file that is not a Caldera checkpoint, a damaged
-// or truncated file (HDF5 cannot open it, a dataset is missing or has the wrong size), a format
-// version or dimension mismatch. Whether the scene may continue it is the caller's (scene).
+// or truncated file (HDF5 cannot open it, a dataset is missing or has the wrong size, a partition
+// whose cuts descend or whose owners are not its ranks), a format version or dimension mismatch. Whether the scene may continue it is the caller's (scene).
 template <int D>
 Checkpoint<D> readCheckpoint(MPI_Comm comm, const std::string& path);
 

@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <mpi.h>
 #include <unordered_map>
+#include <utility>
 #include <vector>
 
 namespace caldera {
@@ -23,6 +24,9 @@ class Partition {
  public:
   Partition() = default;
   explicit Partition(int ranks) : cuts_(ranks > 0 ? ranks - 1 : 0, ~BlockKey(0)) {}
+  // A partition as it was (a checkpoint's): cuts ascending, one fewer than the ranks.
+  Partition(std::vector<BlockKey> cuts, std::unordered_map<BlockKey, int> explicitOwners)
+      : cuts_(std::move(cuts)), assigned_(std::move(explicitOwners)) {}
 
   int owner(BlockKey k) const {
     if (!assigned_.empty()) {

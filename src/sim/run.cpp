@@ -30,7 +30,8 @@ void Simulation<D>::writeFrame(int frame) {
 
 template <int D>
 void Simulation<D>::checkpoint(const std::string& path) const {
-  CheckpointState state{time_, step_, lastDt_, frame_, std::nullopt};
+  CheckpointState state{time_, step_, lastDt_, frame_, std::nullopt,
+                        SavedPartition{distribution_.blocks(), partitionerName(scene_.partitioner), scene_.block_size}};
   if (heat_) {
     state.heat = heat_->history(mechanics_.has_value());  // mechanics moves particles after every solve
     state.heat->plastic_heat = plasticHeat();
@@ -60,7 +61,14 @@ void Simulation<D>::restore(const std::string& path) {
   lastDt_ = c.state.dt;
   frame_ = c.state.frame;
   restartNote_ = changes.describe();
-  setUp();  // stress and wave speed are part of the state: nothing is recomputed
+  // On the checkpoint's rank count, partitioner and block size the run keeps its partition: the
+  // sums over ranks (halo, the implicit solve's reductions) then group as they would have without
+  // the restart, and the run continues bit for bit. Otherwise the restored particles are
+  // partitioned afresh.
+  const SavedPartition& saved = c.state.partition;
+  const bool keep = saved.ranks() == size_ && saved.partitioner == partitionerName(scene_.partitioner) &&
+                    saved.block_size == scene_.block_size;
+  setUp(keep ? &saved.blocks : nullptr);  // stress and wave speed are part of the state: nothing is recomputed
   if (heat_) {
     heat_->restoreHistory(*c.state.heat);
     if (response_) response_->restorePlasticHeat(c.state.heat->plastic_heat);

@@ -141,8 +141,11 @@ Simulation<D>::Simulation(MPI_Comm comm, const Scene& scene, const std::string& 
 }
 
 template <int D>
-void Simulation<D>::setUp() {
-  distribution_.partition(P_);
+void Simulation<D>::setUp(const Partition* kept) {
+  if (kept)
+    distribution_.partition(P_, *kept);
+  else
+    distribution_.partition(P_);
   distribution_.activateGrid(P_);
   if (temperature_ >= 0)
     heat_ = std::make_unique<HeatConduction<D>>(comm_, HeatSetup::of(scene_), P_, temperature_, mechanics_ ? mechanics_->F : -1);

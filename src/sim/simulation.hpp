@@ -158,7 +158,8 @@ class Simulation {
  private:
   struct Blank {};
   Simulation(MPI_Comm comm, const Scene& scene, Blank);  // fields registered, no particles yet
-  void setUp();               // partition, grid and heat solver for the particles held
+  // Partition (a checkpoint's, if given), grid and heat solver for the particles held.
+  void setUp(const Partition* kept = nullptr);
   int kernelWidth() const { return static_cast<int>(scene_.kernel) + 1; }
   Vec<D> domainUpper() const;  // the scene's upper corner (the lattice's may lie beyond it)
   std::string bodyBehindWallPlanes(long count) const;  // the input error for bodies in a wall layer

@@ -1,6 +1,6 @@
 // Checkpoints: written on 2 ranks, read back on 1 rank and on 2 ranks with every field, time,
-// step, dt and frame identical; damaged, foreign, mismatched and missing files are refused with
-// InputError; a .tmp left behind by a crash does not affect the previous checkpoint.
+// step, dt, frame and the partition identical; damaged, foreign, mismatched and missing files are
+// refused with InputError; a .tmp left behind by a crash does not affect the previous checkpoint.
 #include "core/error.hpp"
 #include "io/checkpoint.hpp"
 #include "io/hdf5_file.hpp"
@@ -73,13 +73,21 @@ void expectParticles(const Particles<D>& got, Index begin, Index end) {
   }
 }
 
-const CheckpointState kState{1.0 / 3.0, 1234, 2.5e-4, 17, std::nullopt};
+// A 2-rank partition: a cut and an explicit owner with the key's top bit set (stored as int64).
+const CheckpointState kState{1.0 / 3.0, 1234, 2.5e-4, 17, std::nullopt,
+                             SavedPartition{Partition({0x8000000000000123ull}, {{0xfedcba9876543210ull, 1}, {42, 0}}),
+                                            "metis", 4}};
 
 void expectState(const CheckpointState& s) {
   EXPECT_EQ(s.time, kState.time);
   EXPECT_EQ(s.step, kState.step);
   EXPECT_EQ(s.dt, kState.dt);
   EXPECT_EQ(s.frame, kState.frame);
+  EXPECT_EQ(s.partition.ranks(), 2);
+  EXPECT_EQ(s.partition.blocks.cuts(), kState.partition.blocks.cuts());
+  EXPECT_EQ(s.partition.blocks.assigned(), kState.partition.blocks.assigned());
+  EXPECT_EQ(s.partition.partitioner, "metis");
+  EXPECT_EQ(s.partition.block_size, 4);
 }
 
 // Written on both ranks: even ids on rank 0, odd ids on rank 1, in reverse order.
@@ -223,6 +231,29 @@ TEST(Checkpoint, MissingForeignVersionAndDimensionAreRefused) {
   });
   msg = inputErrorMessage([&] { readCheckpoint<2>(MPI_COMM_WORLD, "checkpoint_v99.h5"); });
   EXPECT_NE(msg.find("version 99"), std::string::npos) << msg;
+
+  // Without its partition (a version 3 file always has one), or with an owner that is not a rank.
+  onRank0([&] {
+    fs::copy_file(path, "checkpoint_nopartition.h5", fs::copy_options::overwrite_existing);
+    h5::Id file = h5::openFileSerial("checkpoint_nopartition.h5", true);
+    ASSERT_GE(H5Ldelete(file, "partition", H5P_DEFAULT), 0);
+  });
+  msg = inputErrorMessage([&] { readCheckpoint<2>(MPI_COMM_WORLD, "checkpoint_nopartition.h5"); });
+  EXPECT_NE(msg.find("no partition"), std::string::npos) << msg;
+  onRank0([&] {
+    fs::copy_file(path, "checkpoint_badowner.h5", fs::copy_options::overwrite_existing);
+    h5::Id file = h5::openFileSerial("checkpoint_badowner.h5", true);
+    h5::Id group = h5::openGroup(file, "partition", "checkpoint_badowner.h5");
+    ASSERT_GE(H5Ldelete(group, "assigned_ranks", H5P_DEFAULT), 0);
+    const hsize_t rows = 2;
+    const std::int64_t owners[2] = {0, 2};
+    h5::Id space(H5Screate_simple(1, &rows, nullptr), H5Sclose);
+    h5::Id d(H5Dcreate2(group, "assigned_ranks", H5T_STD_I64LE, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+             H5Dclose);
+    ASSERT_GE(H5Dwrite(d, H5T_NATIVE_INT64, H5S_ALL, H5S_ALL, H5P_DEFAULT, owners), 0);
+  });
+  msg = inputErrorMessage([&] { readCheckpoint<2>(MPI_COMM_WORLD, "checkpoint_badowner.h5"); });
+  EXPECT_NE(msg.find("rank 2 of 2"), std::string::npos) << msg;
 
   // A 2D checkpoint read by a 3D run.
   msg = inputErrorMessage([&] { readCheckpoint<3>(MPI_COMM_WORLD, path); });

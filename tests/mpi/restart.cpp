@@ -8,13 +8,12 @@
 //     straight run's bit for bit, and every field of every particle (id, material, mass, volume0,
 //     position, velocity, F, C, stress, plastic_strain, return_case), sorted by id, is bitwise equal
 //     after 20 steps; plastic projections did happen (plastic_strain > 0 somewhere).
-//     On 2 ranks the restored Simulation repartitions (the checkpoint does not store the
-//     partition), so there are two references: one that calls rebalance() after step 10 as a
-//     restore does (same partitioner, sfc: bitwise by construction of the canonical order), and a
-//     plain straight run, also asserted bitwise: it is, because the curve cut of the restored run
-//     falls where the constructor put it (10 steps move few particles across blocks). Should a
-//     scene change move the cut, the plain comparison would still hold to round-off (~1e-16), not
-//     bitwise: the halo sums are grouped by rank.
+//     On 2 ranks the restored Simulation keeps the partition the checkpoint stores (same rank
+//     count, partitioner and block size), so the halo sums group by rank as in the straight run.
+//   - ImplicitIsBitwiseAndRanksAgree: the same for the implicit integrator, on 1 and on 2 ranks,
+//     in a scene whose fresh partition of the restored particles differs from the kept one (the
+//     implicit solve's reductions are grouped by rank as well); 1 and 2 ranks agree to the Newton
+//     tolerance.
 //   - AcrossRankCounts: checkpoint on 2 ranks, restore on 1 (and checkpoint on 1, restore on 2):
 //     after the 10 restarted steps dt agrees to 1e-12 relative, positions to 1e-12 relative,
 //     velocities to 1e-12 of the speed scale, with the straight run on the checkpoint's rank count.
@@ -174,14 +173,13 @@ void finish(Simulation<D>& sim, MPI_Comm comm, Result& r) {
   MPI_Allreduce(&local, &r.maxPlasticStrain, 1, MPI_DOUBLE, MPI_MAX, comm);
 }
 
-// 20 steps straight; `rebalanceAfter10`: call rebalance() after step 10 (as a restore repartitions).
-Result straight(MPI_Comm comm, const Scene& scene, bool rebalanceAfter10) {
+// 20 steps straight.
+Result straight(MPI_Comm comm, const Scene& scene) {
   Simulation<2> sim(comm, scene);
   Result r;
   for (int s = 0; s < 20; ++s) {
     r.dts.push_back(sim.stableTimeStep());
     sim.step(r.dts.back());
-    if (s == 9 && rebalanceAfter10) sim.rebalance();
   }
   finish(sim, comm, r);
   return r;
@@ -213,6 +211,8 @@ struct Difference {
   bool bitwise = true;
   double dx = 0, dv = 0, ddt = 0;  // max relative position, velocity / speed scale, dt
   double dT = 0;                   // max relative temperature (scenes with heat)
+  double abs = 0;                  // max absolute difference of any field's value
+  std::string absField;            // the field it is in
   std::string firstMismatch;
 };
 
@@ -250,6 +250,13 @@ Difference compare(const Result& a, const Result& b, const std::vector<double>& 
           break;
         }
     }
+    for (std::size_t c = 0; c < p.size(); ++c)
+      if (std::abs(p[c] - q[c]) > d.abs) {
+        d.abs = std::abs(p[c] - q[c]);
+        std::size_t f = 0;
+        while (f + 1 < a.state.offsets.size() && a.state.offsets[f + 1] <= static_cast<int>(c)) ++f;
+        d.absField = a.state.names[f];
+      }
     d.dx = std::max(d.dx, std::hypot(p[x] - q[x], p[x + 1] - q[x + 1]) / std::hypot(p[x], p[x + 1]));
     d.dv = std::max(d.dv, std::hypot(p[v] - q[v], p[v + 1] - q[v + 1]) / speed);
     if (T >= 0) d.dT = std::max(d.dT, std::abs(p[T] - q[T]) / std::abs(p[T]));
@@ -258,9 +265,10 @@ Difference compare(const Result& a, const Result& b, const std::vector<double>& 
     d.bitwise = false;
     d.firstMismatch += " plastic heat " + std::to_string(a.plasticHeat) + " vs " + std::to_string(b.plasticHeat);
   }
-  // the restarted half's dts against the last 10 of the straight run
+  // b's dts against the last of a's (a restarted half's against the straight run's second half)
+  const std::size_t offset = dtsA.size() - b.dts.size();
   for (std::size_t s = 0; s < b.dts.size(); ++s) {
-    const double ref = dtsA[10 + s];
+    const double ref = dtsA[offset + s];
     if (std::memcmp(&ref, &b.dts[s], sizeof(double)) != 0) d.bitwise = false;
     d.ddt = std::max(d.ddt, std::abs(ref - b.dts[s]) / ref);
   }
@@ -268,8 +276,10 @@ Difference compare(const Result& a, const Result& b, const std::vector<double>& 
 }
 
 void report(const char* what, const Difference& d) {
-  std::printf("%-44s bitwise %-3s  max rel dx %.2e  max dv/2 m/s %.2e  max rel ddt %.2e  max rel dT %.2e  %s\n",
-              what, d.bitwise ? "yes" : "no", d.dx, d.dv, d.ddt, d.dT, d.firstMismatch.c_str());
+  std::printf("%-44s bitwise %-3s  max rel dx %.2e  max dv/2 m/s %.2e  max rel ddt %.2e  max rel dT %.2e  "
+              "max abs %.2e (%s)  %s\n",
+              what, d.bitwise ? "yes" : "no", d.dx, d.dv, d.ddt, d.dT, d.abs, d.absField.c_str(),
+              d.firstMismatch.c_str());
 }
 
 TEST(Restart, SameRankCountIsBitwise) {
@@ -283,7 +293,7 @@ TEST(Restart, SameRankCountIsBitwise) {
   MPI_Comm self;
   MPI_Comm_split(PETSC_COMM_WORLD, rank, 0, &self);
   if (rank == 0) {
-    const Result ref = straight(self, scene, false);
+    const Result ref = straight(self, scene);
     firstHalf(self, scene, dir.path + "/one.h5");
     const Result restarted = secondHalf(self, scene, dir.path + "/one.h5");
     const Difference d = compare(ref, restarted, ref.dts);
@@ -297,20 +307,13 @@ TEST(Restart, SameRankCountIsBitwise) {
 
   // 2 ranks.
   MPI_Comm comm = PETSC_COMM_WORLD;
-  const Result ref = straight(comm, scene, true);
-  const Result plain = straight(comm, scene, false);
+  const Result ref = straight(comm, scene);
   firstHalf(comm, scene, dir.path + "/two.h5");
   const Result restarted = secondHalf(comm, scene, dir.path + "/two.h5");
   if (rank == 0) {
     const Difference d = compare(ref, restarted, ref.dts);
-    report("2 ranks: straight (+rebalance) vs restarted", d);
+    report("2 ranks: straight vs restarted", d);
     EXPECT_TRUE(d.bitwise) << d.firstMismatch;
-    const Difference e = compare(plain, restarted, plain.dts);
-    report("2 ranks: straight (no rebalance) vs restarted", e);
-    EXPECT_TRUE(e.bitwise) << e.firstMismatch;
-    EXPECT_LE(e.dx, 1e-12);
-    EXPECT_LE(e.dv, 1e-12);
-    EXPECT_LE(e.ddt, 1e-12);
     EXPECT_GT(ref.maxPlasticStrain, 0);
   }
 }
@@ -322,7 +325,7 @@ TEST(Restart, FlipBlendIsBitwise) {
   ASSERT_FALSE(dir.path.empty());
   const Scene scene = parseScene("flip_blend: 0.99\n" + sandText("sfc", 1), "restart-sand-flip");
   MPI_Comm comm = PETSC_COMM_WORLD;
-  const Result plain = straight(comm, scene, false);
+  const Result plain = straight(comm, scene);
   firstHalf(comm, scene, dir.path + "/flip.h5");
   const Result restarted = secondHalf(comm, scene, dir.path + "/flip.h5");
   if (rankOf(comm) == 0) {
@@ -343,7 +346,7 @@ TEST(Restart, VolumeCorrectionIsBitwise) {
   text.replace(text.find(angle), angle.size(), "friction_angle_deg: 33, volume_correction: true}");
   const Scene scene = parseScene(text, "restart-sand-volume-correction");
   MPI_Comm comm = PETSC_COMM_WORLD;
-  const Result plain = straight(comm, scene, false);
+  const Result plain = straight(comm, scene);
   firstHalf(comm, scene, dir.path + "/vc.h5");
   const Result restarted = secondHalf(comm, scene, dir.path + "/vc.h5");
   Simulation<2> atCheckpoint(comm, scene, dir.path + "/vc.h5");
@@ -363,9 +366,13 @@ TEST(Restart, VolumeCorrectionIsBitwise) {
 }
 
 // The implicit integrator (sand thrown onto a sticky floor, 20 steps at dt_max 2e-3, 10x the
-// explicit scene's): a restart on the same rank count continues the run to round-off (measured
-// 4e-16 in x: not bitwise, an open question, docs/implicit.md); 1 and 2 ranks agree to the Newton
-// tolerance (their sums differ in order).
+// explicit scene's): a restart on the same rank count continues the run bit for bit, on 1 rank and
+// on 2 (docs/implicit.md). On 2 ranks the restored particles, partitioned afresh, would go to other
+// ranks than the run's partition has them (the block was thrown 10x farther than in the explicit
+// scene): checked, so that the restart needs the kept partition to be bitwise (restarted on a fresh
+// partition it differed from the first restarted step on: after 10 steps 2.2e-16 m in x, 4.5e-15 m/s
+// in v, 4.2e-15 in F, 3.1e-11 Pa in stress). 1 and 2 ranks agree to the Newton tolerance (their
+// sums differ in order).
 TEST(Restart, ImplicitIsBitwiseAndRanksAgree) {
   ASSERT_EQ(sizeOf(PETSC_COMM_WORLD), 2) << "run on 2 ranks";
   TempDir dir;
@@ -374,22 +381,45 @@ TEST(Restart, ImplicitIsBitwiseAndRanksAgree) {
   const std::string time = "time: {end: 1.0, frames: 10, cfl: 0.5, dt_max: 2.0e-4}";
   text.replace(text.find(time), time.size(), "time: {end: 1.0, frames: 10, cfl: 0.5, dt_max: 2.0e-3, integrator: implicit}");
   const Scene scene = parseScene(text, "restart-sand-implicit");
-  MPI_Comm comm = PETSC_COMM_WORLD;
-  const Result plain = straight(comm, scene, false);
-  firstHalf(comm, scene, dir.path + "/implicit.h5");
-  const Result restarted = secondHalf(comm, scene, dir.path + "/implicit.h5");
-  const int rank = rankOf(comm);
+  const int rank = rankOf(PETSC_COMM_WORLD);
+  const auto expectBitwise = [](const Difference& d) {
+    EXPECT_TRUE(d.bitwise) << d.firstMismatch;
+    EXPECT_EQ(d.abs, 0.0) << d.absField;  // every field: x, v, F, C, stress, plastic state
+    EXPECT_EQ(d.ddt, 0.0);
+  };
+
+  // 1 rank, on rank 0's own communicator.
   MPI_Comm self;
-  MPI_Comm_split(comm, rank, 0, &self);
+  MPI_Comm_split(PETSC_COMM_WORLD, rank, 0, &self);
   Result one;
-  if (rank == 0) one = straight(self, scene, false);
-  MPI_Barrier(comm);
+  if (rank == 0) {
+    one = straight(self, scene);
+    firstHalf(self, scene, dir.path + "/implicit1.h5");
+    const Result restarted = secondHalf(self, scene, dir.path + "/implicit1.h5");
+    const Difference d = compare(one, restarted, one.dts);
+    report("1 rank, implicit: straight vs restarted", d);
+    expectBitwise(d);
+    EXPECT_GT(one.maxPlasticStrain, 0) << "no plastic flow: the scene does not exercise the plastic state";
+  }
+  MPI_Barrier(PETSC_COMM_WORLD);
   MPI_Comm_free(&self);
+
+  // 2 ranks.
+  MPI_Comm comm = PETSC_COMM_WORLD;
+  const Result plain = straight(comm, scene);
+  firstHalf(comm, scene, dir.path + "/implicit2.h5");
+  const Result restarted = secondHalf(comm, scene, dir.path + "/implicit2.h5");
+  long moved;
+  {
+    Simulation<2> fresh(comm, scene, dir.path + "/implicit2.h5");
+    moved = fresh.rebalance().moved;  // what partitioning the restored particles afresh would move
+  }
   if (rank == 0) {
     const Difference d = compare(plain, restarted, plain.dts);
     report("2 ranks, implicit: straight vs restarted", d);
-    EXPECT_LE(d.dx, 1e-12);
-    EXPECT_LE(d.dv, 1e-12);
+    expectBitwise(d);
+    std::printf("  a fresh partition of the restored particles would move %ld of them\n", moved);
+    EXPECT_GT(moved, 0) << "the scene no longer tells a kept partition from a fresh one";
     EXPECT_GT(plain.maxPlasticStrain, 0) << "no plastic flow: the scene does not exercise the plastic state";
     const Difference r = compare(one, plain, one.dts);
     report("implicit: 1 rank vs 2 ranks", r);
@@ -408,7 +438,7 @@ TEST(Restart, AcrossRankCounts) {
   MPI_Comm_split(PETSC_COMM_WORLD, rank, 0, &self);
 
   // checkpoint on 2 ranks, restore on 1
-  const Result ref2 = straight(comm, scene, false);
+  const Result ref2 = straight(comm, scene);
   firstHalf(comm, scene, dir.path + "/from2.h5");
   if (rank == 0) {
     const Result on1 = secondHalf(self, scene, dir.path + "/from2.h5");
@@ -423,7 +453,7 @@ TEST(Restart, AcrossRankCounts) {
   // checkpoint on 1 rank, restore on 2
   Result ref1;
   if (rank == 0) {
-    ref1 = straight(self, scene, false);
+    ref1 = straight(self, scene);
     firstHalf(self, scene, dir.path + "/from1.h5");
   }
   MPI_Barrier(comm);
@@ -514,7 +544,7 @@ void heatRestart(const Scene& scene, const char* name) {
   MPI_Comm_split(PETSC_COMM_WORLD, rank, 0, &self);
   Result ref1;
   if (rank == 0) {
-    ref1 = straight(self, scene, false);
+    ref1 = straight(self, scene);
     firstHalf(self, scene, dir.path + "/one.h5");
     const Result restarted = secondHalf(self, scene, dir.path + "/one.h5");
     const Difference d = compare(ref1, restarted, ref1.dts);
@@ -522,7 +552,7 @@ void heatRestart(const Scene& scene, const char* name) {
     EXPECT_TRUE(d.bitwise) << d.firstMismatch;
   }
   MPI_Barrier(comm);
-  const Result ref2 = straight(comm, scene, false);
+  const Result ref2 = straight(comm, scene);
   firstHalf(comm, scene, dir.path + "/two.h5");
   const Result restarted2 = secondHalf(comm, scene, dir.path + "/two.h5");
   const Result from1 = secondHalf(comm, scene, dir.path + "/one.h5");
