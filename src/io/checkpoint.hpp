@@ -67,7 +67,8 @@ void writeCheckpoint(MPI_Comm comm, const std::string& path, const Particles<D>&
 // Collective, any rank count. Rank r receives ids [r·N/P, (r+1)·N/P). Throws InputError naming
 // the path and the reason for: a missing file, a file that is not a Caldera checkpoint, a damaged
 // or truncated file (HDF5 cannot open it, a dataset is missing or has the wrong size, a partition
-// whose cuts descend or whose owners are not its ranks), a format version or dimension mismatch. Whether the scene may continue it is the caller's (scene).
+// whose cuts descend or whose owners are not its ranks), a format version or dimension mismatch.
+// Whether the scene may continue it is the caller's (scene).
 template <int D>
 Checkpoint<D> readCheckpoint(MPI_Comm comm, const std::string& path);
 
