@@ -97,7 +97,7 @@ int main(int argc, char** argv) {
       const std::string path = std::string(dirName) + "/checkpoint.h5";
       MPI_Barrier(PETSC_COMM_WORLD);
       double t1 = MPI_Wtime();
-      writeCheckpoint<3>(PETSC_COMM_WORLD, path, p, {1.0, 10, 1e-3, 1, std::nullopt}, "bench");
+      writeCheckpoint<3>(PETSC_COMM_WORLD, path, p, {1.0, 10, 1e-3, 1, std::nullopt, SavedPartition{}}, "bench");
       MPI_Barrier(PETSC_COMM_WORLD);
       const double w = MPI_Wtime() - t1;
       t1 = MPI_Wtime();

@@ -85,7 +85,7 @@ void writeBoth(MPI_Comm comm, const std::string& dir, Volume& frame, Volume& che
   {
     FrameWriter<3> w(comm, dir);
     w.write(p, 0.0, 0, 0);
-    writeCheckpoint<3>(comm, dir + "/checkpoint.h5", p, {1.0, 10, 1e-3, 1, std::nullopt}, "volume");
+    writeCheckpoint<3>(comm, dir + "/checkpoint.h5", p, {1.0, 10, 1e-3, 1, std::nullopt, SavedPartition{}}, "volume");
     MPI_Barrier(comm);
     if (rankOf(comm) == 0) {
       frame = volumeOf(w.framePath(0), "particles");

@@ -10,6 +10,7 @@
 //     after 20 steps; plastic projections did happen (plastic_strain > 0 somewhere).
 //     On 2 ranks the restored Simulation keeps the partition the checkpoint stores (same rank
 //     count, partitioner and block size), so the halo sums group by rank as in the straight run.
+//   - MetisPartitionIsKept: the same with METIS's explicit block owners in the partition.
 //   - ImplicitIsBitwiseAndRanksAgree: the same for the implicit integrator, on 1 and on 2 ranks,
 //     in a scene whose fresh partition of the restored particles differs from the kept one (the
 //     implicit solve's reductions are grouped by rank as well); 1 and 2 ranks agree to the Newton
@@ -315,6 +316,31 @@ TEST(Restart, SameRankCountIsBitwise) {
     report("2 ranks: straight vs restarted", d);
     EXPECT_TRUE(d.bitwise) << d.firstMismatch;
     EXPECT_GT(ref.maxPlasticStrain, 0);
+  }
+}
+
+// With METIS the kept partition holds METIS's explicit owners of blocks (stored in the checkpoint)
+// and the restart continues bitwise. (In this scene a fresh METIS partition of the restored
+// particles happens to be the same; the implicit test below has a scene where it is not.)
+TEST(Restart, MetisPartitionIsKept) {
+  ASSERT_EQ(sizeOf(PETSC_COMM_WORLD), 2) << "run on 2 ranks";
+  TempDir dir;
+  ASSERT_FALSE(dir.path.empty());
+  const Scene scene = sand("metis");
+  MPI_Comm comm = PETSC_COMM_WORLD;
+  const Result plain = straight(comm, scene);
+  firstHalf(comm, scene, dir.path + "/metis.h5");
+  const Result restarted = secondHalf(comm, scene, dir.path + "/metis.h5");
+  std::size_t assigned;
+  {
+    Simulation<2> restored(comm, scene, dir.path + "/metis.h5");
+    assigned = restored.partition().assigned().size();
+  }
+  if (rankOf(comm) == 0) {
+    const Difference d = compare(plain, restarted, plain.dts);
+    report("2 ranks, metis: straight vs restarted", d);
+    EXPECT_TRUE(d.bitwise) << d.firstMismatch;
+    EXPECT_GT(assigned, 0u) << "METIS assigned no block: the test does not exercise the explicit owners";
   }
 }
 
