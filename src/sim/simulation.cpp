@@ -135,8 +135,11 @@ Simulation<D>::Simulation(MPI_Comm comm, const Scene& scene, const std::string& 
 }
 
 template <int D>
-void Simulation<D>::setUp() {
-  distribution_.partition(P_);
+void Simulation<D>::setUp(const Partition* kept) {
+  if (kept)
+    distribution_.partition(P_, *kept);
+  else
+    distribution_.partition(P_);
   distribution_.activateGrid(P_);
   if (const auto& T = fields_.temperature) {
     const std::optional<FieldId> F = fields_.mechanics ? std::optional(fields_.mechanics->F) : std::nullopt;
