@@ -83,7 +83,7 @@ double barPeriod(const std::string& model, double& expected) {
   seedFirstMode(sim, v0);
   std::vector<char> left;
   for (std::size_t p = 0; p < sim.particles().size(); ++p) {
-    const long id = std::lround(ids(sim)[p]);
+    const long id = ids(sim)[p];
     if (static_cast<long>(left.size()) <= id) left.resize(id + 1, 0);
     left[id] = positions(sim)[p][0] - kLeft < 0.5 * kL;
   }
@@ -91,7 +91,7 @@ double barPeriod(const std::string& model, double& expected) {
     double mv = 0, m = 0;
     const double* mass = sim.particles().data(sim.particles().mass);
     for (std::size_t p = 0; p < sim.particles().size(); ++p)
-      if (left[std::lround(ids(sim)[p])]) {
+      if (left[ids(sim)[p]]) {
         mv += mass[p] * velocities(sim)[p][0];
         m += mass[p];
       }

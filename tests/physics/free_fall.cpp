@@ -32,7 +32,7 @@ void freeFall(int order, const std::string& gravity, const char* sphere3D = "cen
   Vec<D> g;
   for (int a = 0; a < D; ++a) g[a] = scene.gravity[a];
   std::map<long, Vec<D>> x0;
-  for (std::size_t p = 0; p < sim.particles().size(); ++p) x0[std::lround(ids(sim)[p])] = positions(sim)[p];
+  for (std::size_t p = 0; p < sim.particles().size(); ++p) x0[ids(sim)[p]] = positions(sim)[p];
   const double dt = 0.5 * sim.stableTimeStep();
   ASSERT_GT(dt, 1e-5);
   const int steps = 200;
@@ -42,7 +42,7 @@ void freeFall(int order, const std::string& gravity, const char* sphere3D = "cen
     const Vec<D> vExact = (n * dt) * g;
     const Vec<D> drop = (dt * dt * 0.5 * n * (n + 1)) * g;
     for (std::size_t p = 0; p < sim.particles().size(); ++p) {
-      const Vec<D>& start = x0.at(std::lround(ids(sim)[p]));
+      const Vec<D>& start = x0.at(ids(sim)[p]);
       const Vec<D> xExact = start + drop;
       worstV = std::max(worstV, (velocities(sim)[p] - vExact).norm() / vExact.norm());
       worstX = std::max(worstX, (positions(sim)[p] - xExact).norm() / xExact.norm());

@@ -47,7 +47,7 @@ Separation separate(const std::string& model, bool implicit, double cfl = 0.4, d
   Simulation<2> sim(PETSC_COMM_SELF, parseScene(os.str(), "implicit-cohesion-" + model));
   std::vector<char> left;
   for (std::size_t p = 0; p < sim.particles().size(); ++p) {
-    const long id = std::lround(ids(sim)[p]);
+    const long id = ids(sim)[p];
     if (static_cast<long>(left.size()) <= id) left.resize(id + 1, 0);
     left[id] = positions(sim)[p][0] < mid;
   }
@@ -55,7 +55,7 @@ Separation separate(const std::string& model, bool implicit, double cfl = 0.4, d
     const double* mass = sim.particles().data(sim.particles().mass);  // the step sorts the particles
     double mv[2] = {0, 0}, mx[2] = {0, 0}, m[2] = {0, 0}, inner[2] = {-1e300, 1e300};
     for (std::size_t p = 0; p < sim.particles().size(); ++p) {
-      const int s = left[std::lround(ids(sim)[p])] ? 0 : 1;
+      const int s = left[ids(sim)[p]] ? 0 : 1;
       const double x = positions(sim)[p][0];
       mv[s] += mass[p] * velocities(sim)[p][0];
       mx[s] += mass[p] * x;

@@ -52,7 +52,7 @@ TEST(ImplicitElastic, FreeFallIsExactAndNeedsNoNewton) {
   ASSERT_NE(sim.newton(), nullptr);
   const caldera::Vec<2> g(scene.gravity[0], scene.gravity[1]), v0(0.5, 1.0);
   std::map<long, caldera::Vec<2>> x0;
-  for (std::size_t p = 0; p < sim.particles().size(); ++p) x0[std::lround(ids(sim)[p])] = positions(sim)[p];
+  for (std::size_t p = 0; p < sim.particles().size(); ++p) x0[ids(sim)[p]] = positions(sim)[p];
   const double* mass = sim.particles().data(sim.particles().mass);
   caldera::Vec<2> com0 = caldera::Vec<2>::Zero();
   double M = 0;
@@ -71,7 +71,7 @@ TEST(ImplicitElastic, FreeFallIsExactAndNeedsNoNewton) {
     caldera::Vec<2> com = caldera::Vec<2>::Zero(), comV = caldera::Vec<2>::Zero();
     mass = sim.particles().data(sim.particles().mass);  // the step sorts the particles
     for (std::size_t p = 0; p < sim.particles().size(); ++p) {
-      const caldera::Vec<2> xExact = x0.at(std::lround(ids(sim)[p])) + shift;
+      const caldera::Vec<2> xExact = x0.at(ids(sim)[p]) + shift;
       worstV = std::max(worstV, (velocities(sim)[p] - vExact).norm() / vExact.norm());
       worstX = std::max(worstX, (positions(sim)[p] - xExact).norm() / xExact.norm());
       com += mass[p] * positions(sim)[p];
@@ -128,7 +128,7 @@ TEST(ImplicitElastic, ColumnSettlesToHydrostaticStress) {
   Simulation<2> sim(PETSC_COMM_SELF, t.parse("implicit-column"));
   const double c = std::sqrt(E / rho), explicitDt = sim.scene().cfl * dx / c;
   std::map<long, double> Y0;
-  for (std::size_t p = 0; p < sim.particles().size(); ++p) Y0[std::lround(ids(sim)[p])] = positions(sim)[p][1];
+  for (std::size_t p = 0; p < sim.particles().size(); ++p) Y0[ids(sim)[p]] = positions(sim)[p][1];
 
   // Bands of height 2 dx in the reference configuration, from one cell above the floor to one cell
   // below the top (0.02 .. 0.46 m).
@@ -145,7 +145,7 @@ TEST(ImplicitElastic, ColumnSettlesToHydrostaticStress) {
     const caldera::Mat<2>* tau = field<2>(sim, "stress");
     const caldera::Mat<2>* F = field<2>(sim, "F");
     for (std::size_t p = 0; p < sim.particles().size(); ++p) {
-      const double Y = Y0.at(std::lround(ids(sim)[p])) - floor;
+      const double Y = Y0.at(ids(sim)[p]) - floor;
       const int b = static_cast<int>(std::floor((Y - dx) / (2 * dx)));
       if (Y < dx || b < 0 || b >= bands) continue;
       sum[b] += tau[p](1, 1) / F[p].determinant();
@@ -222,7 +222,7 @@ TEST(ImplicitElastic, BarPeriodAndEnergyAtTenTimesTheExplicitStep) {
     caldera::Mat<2>& C = field<2>(sim, "C")[p];
     C.setZero();
     C(0, 0) = -v0 * k * std::sin(k * x);
-    const long id = std::lround(ids(sim)[p]);
+    const long id = ids(sim)[p];
     if (static_cast<long>(left.size()) <= id) left.resize(id + 1, 0);
     left[id] = x < 0.5 * kBarL;
   }
@@ -230,7 +230,7 @@ TEST(ImplicitElastic, BarPeriodAndEnergyAtTenTimesTheExplicitStep) {
     const double* mass = sim.particles().data(sim.particles().mass);  // the step sorts the particles
     double mv = 0, m = 0;
     for (std::size_t p = 0; p < sim.particles().size(); ++p)
-      if (left[std::lround(ids(sim)[p])]) {
+      if (left[ids(sim)[p]]) {
         mv += mass[p] * velocities(sim)[p][0];
         m += mass[p];
       }

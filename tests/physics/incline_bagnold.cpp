@@ -67,7 +67,7 @@ TEST(InclineBagnold, ProfileIsBagnolds) {
     const Mat<2>* tau = field<2>(sim, "stress");
     const double* strain = P.data(plastic);
     const double* m = P.data(P.mass);
-    const double* id = ids<2>(sim);
+    const std::int64_t* id = ids<2>(sim);
     const bool measured = next > start - 1e-9;
     next += frame, ++frameIndex;
     double surface = -HUGE_VAL, mass = 0;
@@ -82,7 +82,7 @@ TEST(InclineBagnold, ProfileIsBagnolds) {
     std::vector<double> sums(Slice * kSlices + 6, 0);
     double* const total = &sums[Slice * kSlices];
     for (std::size_t i = 0; i < P.size(); ++i) {
-      const long key = std::lround(id[i]);
+      const long key = id[i];
       // Rated only if this rank saw it at the previous frame (not just arrived from another rank).
       const auto previous = strainBefore.find(key);
       const bool rated = previous != strainBefore.end() && previous->second.second == frameIndex - 1;

@@ -146,7 +146,7 @@ TEST(Walls, StickyFloorStopsTheBlock) {
   const Mean start = mean(sim);
   std::map<long, double> bottom;  // x of the bottom row (y < 2.5 dx)
   for (std::size_t p = 0; p < sim.particles().size(); ++p)
-    if (positions(sim)[p][1] < 0.025) bottom[std::lround(ids(sim)[p])] = positions(sim)[p][0];
+    if (positions(sim)[p][1] < 0.025) bottom[ids(sim)[p]] = positions(sim)[p][0];
   ASSERT_FALSE(bottom.empty());
   const double dt = sim.stableTimeStep();
   double centroid = 0, bottomMoved = 0;
@@ -154,7 +154,7 @@ TEST(Walls, StickyFloorStopsTheBlock) {
     sim.step(dt);
     centroid = std::max(centroid, std::abs(mean(sim).x[0] - start.x[0]));
     for (std::size_t p = 0; p < sim.particles().size(); ++p) {
-      auto it = bottom.find(std::lround(ids(sim)[p]));
+      auto it = bottom.find(ids(sim)[p]);
       if (it != bottom.end()) bottomMoved = std::max(bottomMoved, std::abs(positions(sim)[p][0] - it->second));
     }
   }
