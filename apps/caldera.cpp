@@ -16,6 +16,8 @@
 // SIGTERM or SIGINT: the step finishes, a checkpoint is written, exit code 4.
 // Exit codes: 0 ok, 1 failure, 2 bad input (nothing written), 3 numerical trouble, 4 stopped by a
 // signal with its checkpoint written.
+#include "core/collective.hpp"
+#include "core/communicator.hpp"
 #include "core/error.hpp"
 #include "core/petsc_check.hpp"
 #include "io/earlier_frames.hpp"
@@ -77,7 +79,7 @@ void checkScene(const Scene& scene, int rank) {
   const RunEstimate e = sim.rehearse(kMeasureSeconds);
   if (rank != 0) return;
   int ranks = 1;
-  MPI_Comm_size(PETSC_COMM_WORLD, &ranks);
+  CALDERA_MPI(MPI_Comm_size(PETSC_COMM_WORLD, &ranks));
   const double wall = e.wall();
   std::ostringstream os;
   os << std::setprecision(3) << "run estimate: the first step is " << e.first_dt << " s, so about " << e.steps
@@ -183,43 +185,76 @@ int main(int argc, char** argv) {
   argv[2] = argv[0];
   int petscArgc = argc - 2;
   char** petscArgv = argv + 2;
-  MPI_Init(&argc, &argv);
+  const int initialised = MPI_Init(&argc, &argv);
+  if (initialised != MPI_SUCCESS) {  // nothing to agree with: MPI is not there
+    std::cerr << "caldera: error: MPI_Init failed (MPI error " << initialised << ")\n";
+    return kExitFailure;
+  }
+  // MPI_COMM_WORLD returns its errors too, as a Simulation's communicator does: a failing call in
+  // main, in PETSc on PETSC_COMM_WORLD or in refuseIfTooLarge becomes an exception with MPI's
+  // message and exit code 1, agreed below, instead of MPI's default handler ending the job with an
+  // MPI error class for its exit code. If even this fails, only the default handler is left.
+  if (MPI_Comm_set_errhandler(MPI_COMM_WORLD, MPI_ERRORS_RETURN) != MPI_SUCCESS) {
+    std::cerr << "caldera: error: MPI_Comm_set_errhandler on MPI_COMM_WORLD failed\n";
+    MPI_Abort(MPI_COMM_WORLD, kExitFailure);
+  }
   int rank = 0;
-  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
-  // PETSc reads an -options_file on rank 0 alone and fails there, leaving the other ranks waiting
-  // for it: a missing one is caught here, on every rank alike.
-  std::string missing;
-  for (int k = 1; rank == 0 && k + 1 < petscArgc; ++k)
-    if (!std::strcmp(petscArgv[k], "-options_file") && !std::ifstream(petscArgv[k + 1])) missing = petscArgv[k + 1];
-  int bad = missing.empty() ? 0 : 1;
-  MPI_Bcast(&bad, 1, MPI_INT, 0, MPI_COMM_WORLD);
-  if (bad) {
-    if (rank == 0) std::cerr << "caldera: error: -options_file " << missing << ": cannot open it\n";
-    MPI_Finalize();
-    return kExitBadInput;
-  }
-  PetscPushErrorHandler(quietPetscErrors, nullptr);
-  // PETSc's signal handler would turn SIGTERM into MPI_Abort, and PetscFinalize resets SIGTERM to
-  // its default: a second stop signal while rank 0 renames the stop checkpoint would then kill a
-  // rank (exit 143, no checkpoint). Caldera handles SIGTERM and SIGINT itself (sim/stop_request).
-  PetscOptionsSetValue(nullptr, "-no_signal_handler", nullptr);
-  if (PetscInitialize(&petscArgc, &petscArgv, nullptr, nullptr)) {
-    if (rank == 0) std::cerr << "caldera: error: PETSc options: " << lastPetscError() << "\n";
-    MPI_Finalize();
-    return kExitBadInput;
-  }
-  int code = kExitOk;
+  std::optional<Communicator> exitComm;  // the exit code's agreement and nothing else
   try {
+    CALDERA_MPI(MPI_Comm_rank(MPI_COMM_WORLD, &rank));
+    exitComm.emplace(MPI_COMM_WORLD);
+  } catch (const std::exception& e) {
+    std::cerr << "caldera: [rank " << rank << "] " << e.what() << "\n";
+    MPI_Abort(MPI_COMM_WORLD, kExitFailure);
+  }
+  // This rank's outcome: its exit code, the line it prints, and whether every rank shares it (then
+  // the exit agreement waits for every rank; otherwise some may be blocked where this one left).
+  int code = kExitOk;
+  std::string what, prefix;
+  bool everyRank = true;
+  const auto failed = [&](int c, const std::string& p, const std::string& w, bool all) {
+    code = c;
+    prefix = p;
+    what = w;
+    everyRank = all;
+  };
+  bool petsc = false;  // PETSc initialised: finalised before MPI
+  try {
+    // PETSc reads an -options_file on rank 0 alone and fails there, leaving the other ranks waiting
+    // for it: a missing one is caught here, on every rank alike.
+    std::string missing;
+    for (int k = 1; rank == 0 && k + 1 < petscArgc; ++k)
+      if (!std::strcmp(petscArgv[k], "-options_file") && !std::ifstream(petscArgv[k + 1])) missing = petscArgv[k + 1];
+    int bad = missing.empty() ? 0 : 1;
+    CALDERA_MPI(MPI_Bcast(&bad, 1, MPI_INT, 0, MPI_COMM_WORLD));
+    if (bad) throw Agreed<InputError>("-options_file " + missing + ": cannot open it");
+    CALDERA_PETSC(PetscPushErrorHandler(quietPetscErrors, nullptr));
+    // PETSc's signal handler would turn SIGTERM into MPI_Abort, and PetscFinalize resets SIGTERM to
+    // its default: a second stop signal while rank 0 renames the stop checkpoint would then kill a
+    // rank (exit 143, no checkpoint). Caldera handles SIGTERM and SIGINT itself (sim/stop_request).
+    CALDERA_PETSC(PetscOptionsSetValue(nullptr, "-no_signal_handler", nullptr));
+    if (PetscInitialize(&petscArgc, &petscArgv, nullptr, nullptr)) throw InputError("PETSc options: " + lastPetscError());
+    petsc = true;
     if (command != "check") installStopHandlers();  // also honoured while seeding (exit 4, nothing written)
-    const Scene scene = loadScene(path);  // every rank validates; nothing is written on error
-    // Before anything is seeded or allocated (a scene of 1e11 particles would hang the set-up).
-    const MemoryEstimate estimate = estimateMemory(scene);
+    // Every rank validates (a file one rank cannot read is every rank's error); nothing is written on error.
+    std::optional<Scene> loaded;
+    std::optional<MemoryEstimate> estimated;
+    agreeOnFailure(PETSC_COMM_WORLD, [&] {
+      loaded = loadScene(path);
+      // Before anything is seeded or allocated (a scene of 1e11 particles would hang the set-up).
+      estimated = estimateMemory(*loaded);
+    });
+    const Scene& scene = *loaded;
+    const MemoryEstimate& estimate = *estimated;
     refuseIfTooLarge(PETSC_COMM_WORLD, scene, estimate, maxMemory.empty() ? 0 : parseMemorySize("--max-memory", maxMemory));
     // Pitfalls of the initial state that are not errors. Every rank looks (as every rank seeds), so
     // that a file that fails to read fails everywhere; rank 0 prints.
-    if (command != "restart")
-      for (const std::string& w : startWarnings(scene))
+    if (command != "restart") {
+      std::vector<std::string> warnings;
+      agreeOnFailure(PETSC_COMM_WORLD, [&] { warnings = startWarnings(scene); });
+      for (const std::string& w : warnings)
         if (rank == 0) std::cerr << "caldera: warning: " << w << "\n";
+    }
     if (command == "check") {
       // The rule run applies to the output folder, without removing anything.
       const std::size_t earlier =
@@ -240,19 +275,49 @@ int main(int argc, char** argv) {
                                    : runScene<3>(scene, restart, overwrite, progressSeconds);
     }
   } catch (const InputError& e) {
-    if (rank == 0) std::cerr << "caldera: error: " << e.what() << "\n";
-    code = kExitBadInput;
+    failed(kExitBadInput, "caldera: error: ", e.what(), everyRankThrew(e));
   } catch (const StoppedDuringSetup& e) {
-    if (rank == 0) std::cout << "caldera: " << e.what() << "\n";
-    code = kExitStopped;
+    failed(kExitStopped, "caldera: ", e.what(), true);  // every rank stops there (seedBodies agrees)
   } catch (const NumericalError& e) {
-    if (rank == 0) std::cerr << "caldera: numerical failure: " << e.what() << "\n";
-    code = kExitNumerical;
+    failed(kExitNumerical, "caldera: numerical failure: ", e.what(), everyRankThrew(e));
   } catch (const std::exception& e) {
-    std::cerr << "caldera: [rank " << rank << "] " << e.what() << "\n";
-    code = kExitFailure;
+    failed(kExitFailure, "caldera: [rank " + std::to_string(rank) + "] ", e.what(), everyRankThrew(e));
   }
-  PetscCall(PetscFinalize());
-  MPI_Finalize();  // initialised above, so PETSc leaves it to us
-  return code;
+  // Rank 0's console is the run's report: output that could not be written is a failure (a full
+  // disk under `caldera check > file`), this rank's alone.
+  if (!(std::cout << std::flush) && exitGravity(kExitFailure) > exitGravity(code))
+    failed(kExitFailure, "caldera: error: ", "cannot write to the standard output", false);
+  // One exit code on every rank; the lowest rank with it prints its line (to the standard output
+  // for a stop), and a rank whose own message differs prints its own too.
+  const auto print = [&](bool tagged) {
+    std::ostream& to = code == kExitStopped ? std::cout : std::cerr;
+    to << (tagged && prefix.rfind("caldera: [rank", 0) != 0 ? "caldera: [rank " + std::to_string(rank) + "] " + prefix.substr(9) : prefix)
+       << what << "\n" << std::flush;
+  };
+  constexpr double kGraceSeconds = 15;  // for ranks that throw at once in step, unwinding included
+  int exitCode = code;
+  try {
+    const ExitAgreement a = agreeOnExit(*exitComm, code, what, everyRank, kGraceSeconds, [&] { print(true); });
+    // (An agreed error is the same on every rank: the source alone prints it.)
+    if (code != kExitOk && (rank == a.source || (!everyRank && what != a.message))) print(rank != a.source);
+    exitCode = a.code;
+  } catch (const std::exception& e) {
+    std::cerr << "caldera: [rank " << rank << "] exit agreement: " << e.what() << "\n";
+    MPI_Abort(MPI_COMM_WORLD, exitGravity(code) > exitGravity(kExitFailure) ? code : kExitFailure);
+  }
+  // Every rank is here, in step: PETSc's and MPI's finalisation are collective.
+  int finalised = 0;
+  if (petsc && PetscFinalize()) {
+    std::cerr << "caldera: [rank " << rank << "] PetscFinalize failed: " << lastPetscError() << "\n";
+    finalised = 1;
+  }
+  if (MPI_Allreduce(MPI_IN_PLACE, &finalised, 1, MPI_INT, MPI_MAX, *exitComm) != MPI_SUCCESS) finalised = 1;
+  if (finalised && exitCode == kExitOk) exitCode = kExitFailure;
+  exitComm.reset();
+  // After MPI_Finalize nothing can be agreed: a rank whose finalisation fails says so and exits 1.
+  if (MPI_Finalize() != MPI_SUCCESS) {
+    std::cerr << "caldera: [rank " << rank << "] MPI_Finalize failed\n";
+    return exitCode == kExitOk ? kExitFailure : exitCode;
+  }
+  return exitCode;
 }

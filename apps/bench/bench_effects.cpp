@@ -43,8 +43,8 @@ int main(int argc, char** argv) {
   PetscCall(PetscOptionsGetInt(nullptr, nullptr, "-n", &n, nullptr));
   PetscCall(PetscOptionsGetInt(nullptr, nullptr, "-steps", &steps, nullptr));
   int rank, size;
-  MPI_Comm_rank(PETSC_COMM_WORLD, &rank);
-  MPI_Comm_size(PETSC_COMM_WORLD, &size);
+  CALDERA_MPI(MPI_Comm_rank(PETSC_COMM_WORLD, &rank));
+  CALDERA_MPI(MPI_Comm_size(PETSC_COMM_WORLD, &size));
   struct Case {
     const char* name;
     std::string effects;
@@ -80,11 +80,11 @@ int main(int argc, char** argv) {
     const double start = MPI_Wtime();
     for (PetscInt k = 0; k < steps; ++k) sim.step(dt);
     double local = MPI_Wtime() - start, wall = 0;
-    MPI_Allreduce(&local, &wall, 1, MPI_DOUBLE, MPI_MAX, PETSC_COMM_WORLD);
+    CALDERA_MPI(MPI_Allreduce(&local, &wall, 1, MPI_DOUBLE, MPI_MAX, PETSC_COMM_WORLD));
     double stage[static_cast<int>(Stage::Count)], worst[static_cast<int>(Stage::Count)];
     for (int s = 0; s < static_cast<int>(Stage::Count); ++s)
       stage[s] = sim.timers().seconds(static_cast<Stage>(s)) - before[s];
-    MPI_Allreduce(stage, worst, static_cast<int>(Stage::Count), MPI_DOUBLE, MPI_MAX, PETSC_COMM_WORLD);
+    CALDERA_MPI(MPI_Allreduce(stage, worst, static_cast<int>(Stage::Count), MPI_DOUBLE, MPI_MAX, PETSC_COMM_WORLD));
     const Totals t = sim.totals();
     const double perStep = 1e3 * wall / steps;
     if (reference == 0) reference = perStep;

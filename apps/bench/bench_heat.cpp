@@ -63,10 +63,10 @@ Result run(MPI_Comm comm, long target, int kernel, const std::string& opts, Heat
   CALDERA_PETSC(VecSet(x, 1.0));
   CALDERA_PETSC(MatMult(A, x, y));
   const int reps = 10;
-  MPI_Barrier(comm);
+  CALDERA_MPI(MPI_Barrier(comm));
   const double t0 = now();
   for (int k = 0; k < reps; ++k) CALDERA_PETSC(MatMult(A, x, y));
-  MPI_Barrier(comm);
+  CALDERA_MPI(MPI_Barrier(comm));
   res.mult = (now() - t0) / reps;
   PetscInt rows;
   CALDERA_PETSC(MatGetSize(A, &rows, nullptr));
@@ -97,8 +97,8 @@ int main(int argc, char** argv) {
     if (kernel != 1 && kernel != 2) throw InputError("bench_heat: -kernel must be 1 (linear) or 2 (quadratic)");
     MPI_Comm comm = PETSC_COMM_WORLD;
     int rank, ranks;
-    MPI_Comm_rank(comm, &rank);
-    MPI_Comm_size(comm, &ranks);
+    CALDERA_MPI(MPI_Comm_rank(comm, &rank));
+    CALDERA_MPI(MPI_Comm_size(comm, &ranks));
     if (rank == 0)
       std::printf("heat benchmark: ~%.3g particles, %d rank(s), heat kernel order %d\n\n"
                   "| operator | PC | dt / explicit limit | unknowns | assembly s | KSP setup s | solve s | its | "
@@ -128,7 +128,7 @@ int main(int argc, char** argv) {
     }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "bench_heat: %s\n", e.what());
-    PetscFinalize();
+    PetscCall(PetscFinalize());
     return 1;
   }
   PetscCall(PetscFinalize());

@@ -65,8 +65,8 @@ int main(int argc, char** argv) {
   }
   yaml << "output: {write: false}\n";
   int rank, size;
-  MPI_Comm_rank(PETSC_COMM_WORLD, &rank);
-  MPI_Comm_size(PETSC_COMM_WORLD, &size);
+  CALDERA_MPI(MPI_Comm_rank(PETSC_COMM_WORLD, &rank));
+  CALDERA_MPI(MPI_Comm_size(PETSC_COMM_WORLD, &size));
   {
     Simulation<3> sim(PETSC_COMM_WORLD, parseScene(yaml.str(), "bench_mechanics"));
     sim.step(sim.stableTimeStep());  // warm-up: first allocation of the grid

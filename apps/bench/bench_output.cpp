@@ -43,8 +43,8 @@ int main(int argc, char** argv) {
   PetscCall(PetscOptionsGetBool(nullptr, nullptr, "-checkpoint", &checkpoint, nullptr));
   PetscCall(PetscOptionsGetString(nullptr, nullptr, "-dir", dirName, sizeof dirName, nullptr));
   int rank = 0, size = 1;
-  MPI_Comm_rank(PETSC_COMM_WORLD, &rank);
-  MPI_Comm_size(PETSC_COMM_WORLD, &size);
+  CALDERA_MPI(MPI_Comm_rank(PETSC_COMM_WORLD, &rank));
+  CALDERA_MPI(MPI_Comm_size(PETSC_COMM_WORLD, &size));
 
   std::ostringstream yaml;
   yaml << std::setprecision(17) << "dimension: 3\n"
@@ -77,7 +77,7 @@ int main(int argc, char** argv) {
 
   FrameWriter<3> writer(PETSC_COMM_WORLD, dirName);
   for (PetscInt r = 0; r < repeat; ++r) {
-    MPI_Barrier(PETSC_COMM_WORLD);
+    CALDERA_MPI(MPI_Barrier(PETSC_COMM_WORLD));
     const double t0 = MPI_Wtime();
     writer.write(p, 0.0, 0, 0);
     if (fsync && rank == 0) {
@@ -85,7 +85,7 @@ int main(int argc, char** argv) {
       if (fd < 0 || ::fsync(fd) != 0) std::perror("bench_output: fsync");
       if (fd >= 0) ::close(fd);
     }
-    MPI_Barrier(PETSC_COMM_WORLD);
+    CALDERA_MPI(MPI_Barrier(PETSC_COMM_WORLD));
     const double s = MPI_Wtime() - t0;
     if (rank == 0) {
       std::printf("frame write %.4f s %.1f MB/s %.0f bytes, %lld particles, %d ranks, fsync %d, shuffle %d\n", s,
@@ -95,14 +95,14 @@ int main(int argc, char** argv) {
     }
     if (checkpoint) {
       const std::string path = std::string(dirName) + "/checkpoint.h5";
-      MPI_Barrier(PETSC_COMM_WORLD);
+      CALDERA_MPI(MPI_Barrier(PETSC_COMM_WORLD));
       double t1 = MPI_Wtime();
       writeCheckpoint<3>(PETSC_COMM_WORLD, path, p, {1.0, 10, 1e-3, 1, std::nullopt}, "bench");
-      MPI_Barrier(PETSC_COMM_WORLD);
+      CALDERA_MPI(MPI_Barrier(PETSC_COMM_WORLD));
       const double w = MPI_Wtime() - t1;
       t1 = MPI_Wtime();
       const Checkpoint<3> c = readCheckpoint<3>(PETSC_COMM_WORLD, path);
-      MPI_Barrier(PETSC_COMM_WORLD);
+      CALDERA_MPI(MPI_Barrier(PETSC_COMM_WORLD));
       const double rd = MPI_Wtime() - t1;
       if (globalCount(PETSC_COMM_WORLD, c.particles) != total && rank == 0) std::printf("bench_output: checkpoint lost particles\n");
       if (rank == 0)

@@ -51,29 +51,29 @@ std::string sceneText(double dx, int B, const std::string& partitioner) {
 
 double maxOver(MPI_Comm comm, double v) {
   double m;
-  MPI_Allreduce(&v, &m, 1, MPI_DOUBLE, MPI_MAX, comm);
+  CALDERA_MPI(MPI_Allreduce(&v, &m, 1, MPI_DOUBLE, MPI_MAX, comm));
   return m;
 }
 double sumOver(MPI_Comm comm, double v) {
   double m;
-  MPI_Allreduce(&v, &m, 1, MPI_DOUBLE, MPI_SUM, comm);
+  CALDERA_MPI(MPI_Allreduce(&v, &m, 1, MPI_DOUBLE, MPI_SUM, comm));
   return m;
 }
 
 int bench(MPI_Comm comm) {
   int rank, size;
-  MPI_Comm_rank(comm, &rank);
-  MPI_Comm_size(comm, &size);
+  CALDERA_MPI(MPI_Comm_rank(comm, &rank));
+  CALDERA_MPI(MPI_Comm_size(comm, &size));
   PetscReal dx = 0.01;
   PetscInt steps = 30, B = 4;
   char dirBuf[PETSC_MAX_PATH_LEN] = "";
   PetscBool haveDir = PETSC_FALSE;
-  PetscOptionsGetReal(nullptr, nullptr, "-dx", &dx, nullptr);
-  PetscOptionsGetInt(nullptr, nullptr, "-steps", &steps, nullptr);
-  PetscOptionsGetInt(nullptr, nullptr, "-block_size", &B, nullptr);
-  PetscOptionsGetString(nullptr, nullptr, "-dir", dirBuf, sizeof dirBuf, &haveDir);
+  CALDERA_PETSC(PetscOptionsGetReal(nullptr, nullptr, "-dx", &dx, nullptr));
+  CALDERA_PETSC(PetscOptionsGetInt(nullptr, nullptr, "-steps", &steps, nullptr));
+  CALDERA_PETSC(PetscOptionsGetInt(nullptr, nullptr, "-block_size", &B, nullptr));
+  CALDERA_PETSC(PetscOptionsGetString(nullptr, nullptr, "-dir", dirBuf, sizeof dirBuf, &haveDir));
   char partitionerBuf[16] = "sfc";
-  PetscOptionsGetString(nullptr, nullptr, "-partitioner", partitionerBuf, sizeof partitionerBuf, nullptr);
+  CALDERA_PETSC(PetscOptionsGetString(nullptr, nullptr, "-partitioner", partitionerBuf, sizeof partitionerBuf, nullptr));
   const std::string partitioner = partitionerBuf;
   if (std::count(partitionerNames().begin(), partitionerNames().end(), partitioner) == 0) {
     if (rank == 0) std::fprintf(stderr, "bench_parallel: -partitioner %s (allowed: sfc, metis)\n", partitionerBuf);
@@ -85,7 +85,7 @@ int bench(MPI_Comm comm) {
     if (rank == 0) std::printf(fmt, args...);
   };
 
-  MPI_Barrier(comm);
+  CALDERA_MPI(MPI_Barrier(comm));
   double t0 = MPI_Wtime();
   Simulation<3> sim(comm, scene);
   const double setup = maxOver(comm, MPI_Wtime() - t0);
@@ -100,10 +100,10 @@ int bench(MPI_Comm comm) {
 
   // Warm-up, then the timed steps.
   for (int s = 0; s < 2; ++s) sim.step(sim.stableTimeStep());
-  MPI_Barrier(comm);
+  CALDERA_MPI(MPI_Barrier(comm));
   t0 = MPI_Wtime();
   for (PetscInt s = 0; s < steps; ++s) sim.step(sim.stableTimeStep());
-  MPI_Barrier(comm);
+  CALDERA_MPI(MPI_Barrier(comm));
   const double stepSeconds = (MPI_Wtime() - t0) / static_cast<double>(steps);
   say("steps: %d timed, %.4f s/step, %.4g particle-steps/s (%d rank(s)); projected %lld of %lld\n",
       static_cast<int>(steps), stepSeconds, particles / stepSeconds, size,
@@ -135,7 +135,7 @@ int bench(MPI_Comm comm) {
   auto median = [&](auto&& f) {
     std::vector<double> t(reps);
     for (double& s : t) {
-      MPI_Barrier(comm);
+      CALDERA_MPI(MPI_Barrier(comm));
       const double start = MPI_Wtime();
       f();
       s = maxOver(comm, MPI_Wtime() - start);
@@ -168,22 +168,22 @@ int bench(MPI_Comm comm) {
   char name[64];
   std::snprintf(name, sizeof name, "/bench_parallel_np%d.h5", size);
   const std::string path = dir + name;
-  MPI_Barrier(comm);
+  CALDERA_MPI(MPI_Barrier(comm));
   t0 = MPI_Wtime();
   sim.checkpoint(path);
-  MPI_Barrier(comm);
+  CALDERA_MPI(MPI_Barrier(comm));
   const double writeSeconds = MPI_Wtime() - t0;
   double bytes = 0;
   if (rank == 0) bytes = static_cast<double>(fs::file_size(path));
-  MPI_Bcast(&bytes, 1, MPI_DOUBLE, 0, comm);
-  MPI_Barrier(comm);
+  CALDERA_MPI(MPI_Bcast(&bytes, 1, MPI_DOUBLE, 0, comm));
+  CALDERA_MPI(MPI_Barrier(comm));
   t0 = MPI_Wtime();
   const Checkpoint<3> c = readCheckpoint<3>(comm, path);
-  MPI_Barrier(comm);
+  CALDERA_MPI(MPI_Barrier(comm));
   const double readSeconds = MPI_Wtime() - t0;
   t0 = MPI_Wtime();
   sim.restore(path);
-  MPI_Barrier(comm);
+  CALDERA_MPI(MPI_Barrier(comm));
   const double restoreSeconds = MPI_Wtime() - t0;
   say("checkpoint %.1f MB (%.0f bytes/particle): write %.3f s = %.1f MB/s (incl. fsync), read %.3f s = %.1f MB/s, "
       "restore (read + partition + migrate + grid) %.3f s\n",

@@ -33,7 +33,7 @@ template <class Exception>
   lastPetscError().clear();
   if (detail.empty()) {
     const char* text = nullptr;
-    PetscErrorMessage(code, &text, nullptr);
+    if (PetscErrorMessage(code, &text, nullptr)) text = nullptr;  // then "unknown error"
     detail = text ? text : "unknown error";
   }
   std::string oneLine;  // PETSc's messages can span lines (and indent them); the user gets one

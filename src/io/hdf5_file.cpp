@@ -16,14 +16,14 @@ namespace {
 // large", an MPI error string): it says why, where the outer entries only say what.
 std::string innermostError() {
   std::string detail;
-  H5Ewalk2(
+  const herr_t walked = H5Ewalk2(
       H5E_DEFAULT, H5E_WALK_UPWARD,
       [](unsigned n, const H5E_error2_t* e, void* out) -> herr_t {
         if (n == 0 && e->desc) *static_cast<std::string*>(out) = e->desc;
         return 0;
       },
       &detail);
-  return detail;
+  return walked < 0 ? std::string() : detail;  // the message then says what failed, not why
 }
 
 }  // namespace
@@ -49,8 +49,8 @@ void Id::reset() {
 }
 
 QuietErrors::QuietErrors() {
-  H5Eget_auto2(H5E_DEFAULT, &func_, &data_);
-  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  check(H5Eget_auto2(H5E_DEFAULT, &func_, &data_), "HDF5", "H5Eget_auto2");
+  check(H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr), "HDF5", "H5Eset_auto2");
 }
 QuietErrors::~QuietErrors() { H5Eset_auto2(H5E_DEFAULT, func_, data_); }
 

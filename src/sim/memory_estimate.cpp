@@ -95,8 +95,9 @@ void refuseIfTooLarge(MPI_Comm comm, const Scene& scene, const MemoryEstimate& e
   CALDERA_MPI(MPI_Comm_rank(comm, &rank));
   MPI_Comm host;
   CALDERA_MPI(MPI_Comm_split_type(comm, MPI_COMM_TYPE_SHARED, rank, MPI_INFO_NULL, &host));
-  MPI_Comm_size(host, &local);
-  MPI_Comm_free(&host);
+  const int sized = MPI_Comm_size(host, &local);
+  CALDERA_MPI(MPI_Comm_free(&host));  // freed before a failed size is reported
+  CALDERA_MPI(sized);
   // The work is spread evenly over the ranks: this host holds its ranks' share.
   const double share = e.total() * local / size, memory = hostMemory();
   double worst[2] = {memory > 0 ? share / memory : 0, 0}, all[2];
