@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs, builds and runs the whole test suite: the Release build (all labels, on 1 and 2
-# ranks), then the unit tests again in a Debug build with AddressSanitizer and UBSan.
+# ranks), then the unit tests again in a Debug build with AddressSanitizer and UBSan, and the mpi
+# tests labelled `leak` there with LeakSanitizer.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 source "$root/scripts/env.sh"
@@ -8,8 +9,18 @@ source "$root/scripts/env.sh"
 "$root/scripts/build.sh" release
 (cd "$root/build" && ctest --output-on-failure -j 2 --timeout 900)
 # Debian's PETSc is an optimised build; our own code is checked with the sanitizers.
-# LeakSanitizer is off: Open MPI's and PETSc's one-time allocations are reported as leaks.
+# The unit tests, LeakSanitizer off...
 export ASAN_OPTIONS=detect_leaks=0 UBSAN_OPTIONS=print_stacktrace=1
 CALDERA_TARGETS="$(cd "$root/tests/unit" && ls *.cpp | sed 's/^/unit_/; s/\.cpp$//' | tr '\n' ' ')" \
   "$root/scripts/build.sh" debug-sanitize
 (cd "$root/build-asan" && ctest --output-on-failure -j 2 -L unit)
+# ...then the leak stage: the mpi tests labelled `leak` (tests/CMakeLists.txt) with LeakSanitizer on.
+# What Open MPI, PMIx, hwloc and libevent keep until exit is suppressed by library (tests/lsan.supp);
+# a leak of Caldera's, or of a PETSc object it made, fails the test. Full stacks (the libraries have
+# no frame pointers) and their components kept loaded, so that the suppressions can name them.
+CALDERA_TARGETS="$(cd "$root/build-asan" && ctest -N -L leak |
+  sed -nE 's|^ *Test +#[0-9]+: ([a-z]+)/([a-z_0-9]+)/np[0-9]+$|\1_\2|p' | sort -u | tr '\n' ' ')" \
+  "$root/scripts/build.sh" debug-sanitize
+export ASAN_OPTIONS=detect_leaks=1:fast_unwind_on_malloc=0 LSAN_OPTIONS=suppressions=$root/tests/lsan.supp
+export OMPI_MCA_mca_base_component_disable_dlclose=1 PMIX_MCA_mca_base_component_disable_dlclose=1
+(cd "$root/build-asan" && ctest --output-on-failure -j 2 -L leak)

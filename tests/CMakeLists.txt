@@ -44,6 +44,14 @@ caldera_add_tests(physics physics 1 600)
 caldera_run_test(physics incline_bagnold physics 2 600)
 caldera_run_test(physics incline_mu_of_i physics 2 600)
 caldera_add_tests(mpi mpi 2 300)
+# The leak stage of scripts/test.sh runs these under LeakSanitizer (build-asan, tests/lsan.supp): a
+# representative subset of the mpi label (the whole label, built and run under ASan, costs too much
+# CI time): heat, both momentum integrators, a checkpoint written and read back, the refused
+# checkpoints and the stop during set-up (errors thrown half-way), MPI discipline.
+foreach(stem heat_parallel mechanics_ranks checkpoint_roundtrip checkpoint_restore_checks stop_during_setup
+        mpi_discipline)
+  set_tests_properties(mpi/${stem}/np2 PROPERTIES LABELS "mpi;leak")
+endforeach()
 caldera_add_tests(stability stability "1;2" 600)
 caldera_add_tests(scale scale "8;16" 300)
 

@@ -78,6 +78,48 @@ TEST(MpiDiscipline, ARankLocalErrorIsEveryRanksError) {
   EXPECT_NO_THROW(agreeOnFailure(PETSC_COMM_WORLD, [] {}));
 }
 
+TEST(MpiDiscipline, WhatAgreeOnFailureThrowsIsMarkedAsEveryRanks) {
+  const int rank = rankOf(PETSC_COMM_WORLD);
+  try {
+    agreeOnFailure(PETSC_COMM_WORLD, [&] {
+      if (rank == 0) throw InputError("rank 0");
+    });
+    ADD_FAILURE() << "no rank threw";
+  } catch (const InputError& e) {
+    EXPECT_TRUE(everyRankThrew(e));
+  }
+  EXPECT_FALSE(everyRankThrew(InputError("one rank's")));
+}
+
+// The exit agreement of apps/caldera.cpp: the gravest code of all ranks (2 > 3 > 1 > 4 > 0), with
+// the message of the lowest rank holding it. On 1 rank, each rank's own.
+TEST(MpiDiscipline, TheExitCodeIsTheGravestOfAllRanks) {
+  Communicator comm(PETSC_COMM_WORLD);
+  const int rank = rankOf(comm);
+  int size = 1;
+  CALDERA_MPI(MPI_Comm_size(comm, &size));
+  const auto agree = [&](int mine, const std::string& what, bool everyRank) {
+    return agreeOnExit(comm, mine, what, everyRank, 60, [] { ADD_FAILURE() << "abandoned"; });
+  };
+  ExitAgreement a = agree(kExitOk, "", true);
+  EXPECT_EQ(a.code, kExitOk);
+  EXPECT_EQ(a.message, "");
+  // Rank 1 alone fails, after the last collective call: rank 0 gets its code and its message.
+  a = agree(rank == 1 ? kExitFailure : kExitOk, rank == 1 ? "rank 1's stdout" : "", rank != 1);
+  EXPECT_EQ(a.code, size > 1 ? kExitFailure : kExitOk);
+  EXPECT_EQ(a.source, size > 1 ? 1 : 0);
+  EXPECT_EQ(a.message, size > 1 ? "rank 1's stdout" : "");
+  // Bad input outranks numerical trouble, which outranks a stop by a signal.
+  a = agree(rank == 0 ? kExitStopped : kExitNumerical, "r" + std::to_string(rank), true);
+  EXPECT_EQ(a.code, size > 1 ? kExitNumerical : kExitStopped);
+  a = agree(rank == 0 ? kExitNumerical : kExitBadInput, "r" + std::to_string(rank), false);
+  EXPECT_EQ(a.code, size > 1 ? kExitBadInput : kExitNumerical);
+  EXPECT_EQ(a.message, size > 1 ? "r1" : "r0");
+  a = agree(kExitBadInput, "r" + std::to_string(rank), true);  // the lowest rank's message
+  EXPECT_EQ(a.source, 0);
+  EXPECT_EQ(a.message, "r0");
+}
+
 TEST(MpiDiscipline, AMigrationToNoRankFailsOnEveryRankBeforeTheExchange) {
   const int rank = rankOf(PETSC_COMM_WORLD);
   Particles<2> P;
