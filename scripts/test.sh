@@ -19,8 +19,9 @@ CALDERA_TARGETS="$(cd "$root/tests/unit" && ls *.cpp | sed 's/^/unit_/; s/\.cpp$
 # a leak of Caldera's, or of a PETSc object it made, fails the test. Full stacks (the libraries have
 # no frame pointers, and Open MPI 4.1 unloads its components before the report, so a one-frame
 # stack names no library): the frames below reach libmpi, libopen-rte or libevent.
-CALDERA_TARGETS="$(cd "$root/build-asan" && ctest -N -L leak |
-  sed -nE 's|^ *Test +#[0-9]+: ([a-z]+)/([a-z_0-9]+)/np[0-9]+$|\1_\2|p' | sort -u | tr '\n' ' ')" \
-  "$root/scripts/build.sh" debug-sanitize
+leak_targets=$(cd "$root/build-asan" && ctest -N -L leak |
+  sed -nE 's|^ *Test +#[0-9]+: ([a-z]+)/([a-z_0-9]+)/np[0-9]+$|\1_\2|p' | sort -u | tr '\n' ' ')
+[ -n "$leak_targets" ] || { echo "scripts/test.sh: no test labelled leak" >&2; exit 1; }  # else ninja builds all
+CALDERA_TARGETS="$leak_targets" "$root/scripts/build.sh" debug-sanitize
 export ASAN_OPTIONS=detect_leaks=1:fast_unwind_on_malloc=0 LSAN_OPTIONS=suppressions=$root/tests/lsan.supp
 (cd "$root/build-asan" && ctest --output-on-failure -j 2 -L leak)

@@ -45,11 +45,12 @@ caldera_run_test(physics incline_bagnold physics 2 600)
 caldera_run_test(physics incline_mu_of_i physics 2 600)
 caldera_add_tests(mpi mpi 2 300)
 # The leak stage of scripts/test.sh runs these under LeakSanitizer (build-asan, tests/lsan.supp): a
-# representative subset of the mpi label (the whole label, built and run under ASan, costs too much
-# CI time): heat, both momentum integrators, a checkpoint written and read back, the refused
-# checkpoints and the stop during set-up (errors thrown half-way), MPI discipline.
-foreach(stem heat_parallel mechanics_ranks checkpoint_roundtrip checkpoint_restore_checks stop_during_setup
-        mpi_discipline)
+# representative subset of the mpi label: heat, both momentum integrators, a checkpoint written,
+# restored and refused when damaged, the stop during set-up (errors thrown half-way), MPI
+# discipline. Measured at load 3-17 on 2 cores: building them under ASan about 200 s of wall time
+# at -j 2 (the library is the unit stage's), running them 105 s. The whole label would build 15
+# executables and run partition_balance, grid_reuse and restart (minutes each under ASan).
+foreach(stem heat_parallel mechanics_ranks checkpoint_restore_checks stop_during_setup mpi_discipline)
   set_tests_properties(mpi/${stem}/np2 PROPERTIES LABELS "mpi;leak")
 endforeach()
 caldera_add_tests(stability stability "1;2" 600)
