@@ -4,24 +4,13 @@
 #include <sstream>
 
 #include "scene/scene.hpp"
+#include "scene/number_text.hpp"
 #include "scene/schema.hpp"
 #include "scene/yaml_check.hpp"
 
 namespace caldera {
 
 namespace {
-
-std::string fmt(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
-
-std::string fmt(const Vector& v) {
-  std::string out = "[";
-  for (std::size_t i = 0; i < v.size(); ++i) out += (i ? ", " : "") + fmt(v[i]);
-  return out + "]";
-}
 
 // " unit" of a key's row, to follow its value.
 std::string u(const std::string& key) { return " " + schema::unit(key); }

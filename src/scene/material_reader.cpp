@@ -7,6 +7,7 @@
 #include <map>
 #include <sstream>
 
+#include "scene/number_text.hpp"
 #include "scene/schema.hpp"
 
 namespace caldera {
@@ -35,11 +36,6 @@ const std::vector<MaterialNeeds> kMaterialNeeds = {
 
 bool isSand(const std::optional<Model>& model) { return model && isHencky(*model); }
 
-std::string fmt(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
 
 template <class E>
 E parsed(const Names& names, const std::string& v) {  // names in enum order

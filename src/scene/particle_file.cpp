@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "core/error.hpp"
+#include "scene/number_text.hpp"
 #include "scene/schema.hpp"
 #include "scene/yaml_check.hpp"
 
@@ -28,11 +29,6 @@ std::vector<std::string> splitCsv(const std::string& line) {
   return cells;
 }
 
-std::string fmt(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
 
 }  // namespace
 

@@ -13,6 +13,7 @@
 #include "core/error.hpp"
 #include "scene/grid_limits.hpp"
 #include "scene/material_reader.hpp"
+#include "scene/number_text.hpp"
 #include "scene/particle_file.hpp"
 #include "scene/schema.hpp"
 #include "scene/yaml_check.hpp"
@@ -50,17 +51,6 @@ const std::vector<EffectNeeds> kEffectNeeds = {
     {Effect::PlasticHeating, {Effect::Plasticity, Effect::Heat}},
 };
 
-std::string fmt(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
-
-std::string fmt(const Vector& v) {
-  std::string out = "[";
-  for (std::size_t i = 0; i < v.size(); ++i) out += (i ? ", " : "") + fmt(v[i]);
-  return out + "]";
-}
 
 struct Box {
   Vector lower, upper;
