@@ -64,14 +64,6 @@ void pauseInWriteForTests(int rank, const std::string& path, const std::string& 
   for (;;) ::pause();
 }
 
-std::vector<std::string> splitNames(const std::string& s) {
-  std::vector<std::string> out;
-  std::stringstream in(s);
-  std::string item;
-  while (std::getline(in, item, ',')) out.push_back(item);
-  return out;
-}
-
 // Block keys are stored as int64 of the same bits (~0, a cut that leaves a rank nothing, is -1).
 std::int64_t storedKey(BlockKey k) {
   std::int64_t v;

@@ -29,6 +29,14 @@ FieldLayout fieldLayout(const Field& field) {
   return {{hsize_t(field.components)}, false};
 }
 
+std::vector<std::string> splitNames(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream in(s);
+  std::string item;
+  while (std::getline(in, item, ',')) out.push_back(item);
+  return out;
+}
+
 namespace {
 
 std::string joinNames(const std::vector<Field>& fields) {
@@ -40,14 +48,6 @@ std::string joinNames(const std::vector<Field>& fields) {
     s += f.name;
   }
   return s;
-}
-
-std::vector<std::string> splitNames(const std::string& s) {
-  std::vector<std::string> out;
-  std::stringstream in(s);
-  std::string item;
-  while (std::getline(in, item, ',')) out.push_back(item);
-  return out;
 }
 
 std::string frameName(int frame) {

@@ -29,6 +29,9 @@ struct FieldLayout {
 template <int D>
 FieldLayout fieldLayout(const Field& field);
 
+// The names in the /particles group's attribute field_names (comma-separated, as written).
+std::vector<std::string> splitNames(const std::string& s);
+
 // Collective. Writes the group /particles of an open file: one dataset per field, in id order,
 // this rank's rows order.block() (io/redistribute.hpp), gathered one field at a time.
 // Each dataset carries the attributes unit, kind ("real" | "integer") and components. The ranks
