@@ -3,13 +3,10 @@
 # the linker must be its own, in namespace caldera::isa_<level> (or an instantiation over one of its
 # types). A shared inline function (Eigen, std, Caldera's headers) defined there as well would be a
 # weak copy compiled for that level, and the linker may keep it for every caller: the default path
-# would then run AVX2 or AVX-512 code on a CPU without it. Unique globals (nm type u) are left out:
-# GCC gives that type only to the static local data of inline functions (e.g. the digit table of
-# std::to_chars, inlined with an error message), which holds no instructions.
-# usage: isa_symbols.sh LEVEL OBJECT...
+# would then run AVX2 or AVX-512 code on a CPU without it. usage: isa_symbols.sh LEVEL OBJECT...
 set -euo pipefail
 level=$1; shift
-bad=$(nm -C --defined-only "$@" | awk '$2 ~ /^[A-Zvw]$/' | grep -v "isa_$level" | grep -v " DW\.ref\." || true)
+bad=$(nm -C --defined-only "$@" | awk '$2 ~ /^[A-Zuvw]$/' | grep -v "isa_$level" | grep -v " DW\.ref\." || true)
 count=$(nm -C --defined-only "$@" | awk '$2 ~ /^[A-Zuvw]$/' | grep -c "isa_$level" || true)
 if [ -n "$bad" ]; then
   echo "symbols of the $level kernels that other code could link to:"

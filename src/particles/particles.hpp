@@ -20,6 +20,12 @@ namespace caldera {
 enum class FieldKind { Real, Integer };
 inline const char* kindName(FieldKind k) { return k == FieldKind::Integer ? "integer" : "real"; }
 
+struct Field;
+// The std::logic_error of a field read as what it does not hold, or added again as another field.
+// Out of line (particles.cpp): the kernels that inline the checks then carry no message code.
+[[noreturn]] void throwFieldMisread(const Field& field, const char* as);
+[[noreturn]] void throwFieldRedefined(const Field& field, int components, FieldKind kind);
+
 // One component of a field on the wire (migration, redistribution): a double's or an integer's
 // 8 bytes, copied bit for bit.
 using PackedWord = std::uint64_t;
@@ -35,7 +41,6 @@ struct Field {
   std::vector<double, Eigen::aligned_allocator<double>> values;
   std::vector<std::int64_t> integers;  // the values of an Integer field
 
-  std::size_t size() const { return kind == FieldKind::Integer ? integers.size() : values.size(); }
   // Value k as a double (exact for integers below 2^53): for what compares or prints fields alike.
   double number(std::size_t k) const { return kind == FieldKind::Integer ? double(integers[k]) : values[k]; }
 
@@ -72,10 +77,7 @@ class Particles {
   // things by one name are a bug, and throw std::logic_error.
   FieldId add(const std::string& name, int components, FieldKind kind, const std::string& unit) {
     if (const FieldId f = find(name); f >= 0) {
-      if (fields_[f].components != components || fields_[f].kind != kind)
-        throw std::logic_error("particle field " + name + " added with " + std::to_string(components) + " " +
-                               kindName(kind) + " component(s), but it holds " +
-                               std::to_string(fields_[f].components) + " " + kindName(fields_[f].kind));
+      if (fields_[f].components != components || fields_[f].kind != kind) throwFieldRedefined(fields_[f], components, kind);
       return f;
     }
     fields_.push_back({name, components, kind, unit, {}, {}});
@@ -125,7 +127,6 @@ class Particles {
 
   // Keeps the particles for which keep[p] is true, preserving order.
   void compact(const std::vector<char>& keep) {
-    std::size_t n = 0;
     for (auto& f : fields_)
       f.visit([&](auto& values) {
         std::size_t out = 0;
@@ -135,10 +136,9 @@ class Particles {
             ++out;
           }
         values.resize(out * f.components);
-        n = out;
       });
-    if (fields_.empty())
-      for (char k : keep) n += k ? 1 : 0;
+    std::size_t n = 0;
+    for (char k : keep) n += k ? 1 : 0;
     size_ = n;
   }
 
@@ -182,15 +182,12 @@ class Particles {
   auto& real(FieldId f, std::size_t bytes) {
     Field& field = fields_[f];
     if (field.kind != FieldKind::Real || (bytes != sizeof(double) && bytes != sizeof(double) * field.components))
-      throw std::logic_error("particle field " + field.name + " (" + std::to_string(field.components) + " " +
-                             kindName(field.kind) + " component(s)) read as " + std::to_string(bytes) +
-                             " bytes of reals");
+      throwFieldMisread(field, bytes == sizeof(double) ? "doubles" : "an object of another size");
     return field.values;
   }
   std::vector<std::int64_t>& integer(FieldId f) {
     Field& field = fields_[f];
-    if (field.kind != FieldKind::Integer)
-      throw std::logic_error("particle field " + field.name + " is real, read as integers");
+    if (field.kind != FieldKind::Integer) throwFieldMisread(field, "integers");
     return field.integers;
   }
 
