@@ -198,13 +198,4 @@ Scene parseScene(const std::string& yaml, const std::string& name);
 // A human-readable dump of the resolved scene (caldera check).
 std::string describe(const Scene& scene);
 
-// The scene vocabulary in one place, so that messages, describe() and docs/scene.md agree:
-// the allowed keys of every section ("" is the top level, "materials[]", "bodies[] box", ...) and
-// the allowed values of every key that takes a choice ("kernel", "materials[].model", ...).
-struct SceneSchema {
-  std::map<std::string, std::vector<std::string>> keys;
-  std::map<std::string, std::vector<std::string>> choices;
-};
-const SceneSchema& sceneSchema();
-
 }  // namespace caldera

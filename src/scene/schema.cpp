@@ -397,33 +397,3 @@ std::vector<Field> items(const Field& f) {
 }
 
 }  // namespace caldera::schema
-
-namespace caldera {
-
-// The older view of the same table (scene.hpp): the keys of each section and the allowed names,
-// with "*" for <wall> and <parameter> and the bodies' keys by shape.
-const SceneSchema& sceneSchema() {
-  static const SceneSchema view = [] {
-    SceneSchema v;
-    const auto legacy = [](std::string path) {
-      for (const char* p : {"<wall>", "<parameter>"})
-        for (auto at = path.find(p); at != std::string::npos; at = path.find(p)) path.replace(at, std::string(p).size(), "*");
-      return path;
-    };
-    for (const schema::Key& k : schema::keys()) {
-      const auto dot = k.path.rfind('.');
-      const std::string section = dot == std::string::npos ? "" : k.path.substr(0, dot);
-      if (k.type == schema::Type::Choices) v.choices[legacy(k.path) + "[]"] = k.choices;
-      if (k.type == schema::Type::Choice) v.choices[legacy(k.path)] = k.choices;
-      if (section == "bodies[]") continue;
-      auto& keys = v.keys[legacy(section)];
-      const std::string key = k.path.substr(dot == std::string::npos ? 0 : dot + 1);
-      if (std::find(keys.begin(), keys.end(), key) == keys.end()) keys.push_back(key);
-    }
-    for (const auto& shape : shapeNames()) v.keys["bodies[] " + shape] = schema::keysOf("bodies[]", shape);
-    return v;
-  }();
-  return view;
-}
-
-}  // namespace caldera
