@@ -55,10 +55,16 @@ start=$(date +%s)
 timeout 180 "$mpirun" -n 1 bash -c "$rank" "$caldera" check "$work/a/heat.yaml" \
   : -n 1 bash -c "$rank" "$caldera" check "$work/a/heat.yaml" -heat_ksp_type notakrylov > "$work/log3" 2> "$work/err3"
 rc=$?
-echo "mpirun exit $rc after $(( $(date +%s) - start )) s; $(grep -m1 '^caldera' "$work/err3")"
+elapsed=$(( $(date +%s) - start ))
+echo "mpirun exit $rc after $elapsed s; $(grep -m1 '^caldera' "$work/err3")"
 [ $rc -ne 124 ] || fail "the run hung (timeout)"
 [ $rc -eq 2 ] || { cat "$work/err3"; fail "mpirun exit $rc, expected 2 (rank 1's MPI_Abort with its code)"; }
 grep -q '^caldera: \[rank 1\] error: KSPSetFromOptions.*notakrylov' "$work/err3" ||
   { cat "$work/err3"; fail "rank 1 does not name itself and its error"; }
-grep -q 'MPI_ABORT was invoked on rank 1' "$work/err3" || { cat "$work/err3"; fail "no MPI_Abort from rank 1"; }
+# Open MPI announces the abort in a help text that its daemon sometimes fails to unpack under load
+# ("ORTE_ERROR_LOG: Data unpack would read past end of buffer in file .../show_help.c"): then rank
+# 1's own exit code, recorded by its wrapper, and the grace it waited show the abort instead.
+grep -q 'MPI_ABORT was invoked on rank 1' "$work/err3" ||
+  { grep -q 'show_help.c' "$work/err3" && [ "$(cat "$work/rc.1" 2>/dev/null)" = 2 ] && [ "$elapsed" -ge 15 ]; } ||
+  { cat "$work/err3"; fail "no MPI_Abort from rank 1 (the ranks exit $(codes))"; }
 echo PASS
