@@ -249,7 +249,10 @@ class SandCollapse:
     run-out (L_inf - L0)/L0 and height H_inf/L0 from each; against Lube et al. 2005 (plane) or 2004
     (axisymmetric), see lube_laws. Also det F of the deposit (volume-weighted mean and minimum),
     the speed at the end and the stop time: when the front first came within 1 % of its final
-    value (from every written frame), in units of sqrt(H0/g).
+    value (from every written frame), in units of sqrt(H0/g). Where the mass stops, from each
+    particle's way from the first frame to the last: static_mass, the mass fraction that moved less
+    than half a cell; base_slip, the mean outward move over L0 of the mass that started in the
+    lowest L0/10 above the floor plane (a layer of the same thickness at every resolution).
     The error used for the Pareto front is the relative deviation of the (99.5th percentile)
     run-out from the study's reference case (the finest settings).
     analysis: {L0, H0, geometry (default plane), reference: {settings}, validation (true: the
@@ -320,6 +323,7 @@ class SandCollapse:
             out[k + "_ratio"] = out[k] / law["runout"]
         for k in ("height", "height_surface"):
             out[k + "_ratio"] = out[k] / law["height"]
+        out.update(where_mass_stops(frames["first"], last, off, dx, L0, axisymmetric))
         stop = stop_time(folder, off, dx, n, axisymmetric)
         if stop is not None:  # None once the run's middle frames are deleted (a reanalysis)
             out["stop_time"] = stop / math.sqrt(H0 / 9.81)
@@ -376,6 +380,18 @@ def lube_laws(a, axisymmetric):
     runout, regime = (1.2 * a, "a < 1.8") if a < 1.8 else (1.9 * a ** (2.0 / 3.0), "a > 1.8")
     height = a if a < 1.15 else a ** 0.4
     return {"runout": runout, "height": height, "regime": regime, "source": "Lube et al. 2005"}
+
+
+def where_mass_stops(first, last, off, dx, L0, axisymmetric):
+    """static_mass and base_slip of SandCollapse, of the particles in both frames (by id)."""
+    _, a, b = np.intersect1d(first["id"], last["id"], assume_unique=True, return_indices=True)
+    x0, x1, m = first["position"][a], last["position"][b], first["mass"][a]
+    r0, z0 = radius_height(x0, off, axisymmetric)
+    r1, _ = radius_height(x1, off, axisymmetric)
+    moved = np.linalg.norm(x1 - x0, axis=1)
+    base = z0 < 0.1 * L0
+    return {"static_mass": float(np.sum(m[moved < 0.5 * dx]) / np.sum(m)),
+            "base_slip": float(np.average(r1[base] - r0[base], weights=m[base]) / L0)}
 
 
 def stop_time(folder, off, dx, n, axisymmetric):
@@ -1008,12 +1024,12 @@ def validation_section(study, results, figures, doc_dir, out):
         lines += [f"![{os.path.basename(p)}]({os.path.relpath(p, doc_dir)})", ""]
     header = ["a", "particles", "steps", "run-out: film-free front", "99.5 % front", "law", "ratio (film-free)",
               "ratio (99.5 %)", "H∞/L0: surface", "99.5 %", "law", "ratio (surface)", "ratio (99.5 %)",
-              "det F", "packing", "stop, √(H0/g)", "wall s", "step s"]
+              "det F", "packing", "static mass", "base slip", "stop, √(H0/g)", "wall s", "step s"]
     for sweep in sweeps_of(results):
         rows = []
         for r in sorted((r for r in results if r["sweeps"][0] == sweep), key=aspect):
             if r.get("exit_code") != 0:
-                rows.append([f"{aspect(r):g}", "", "", "failed: " + str(r.get("failure"))] + [""] * 13 +
+                rows.append([f"{aspect(r):g}", "", "", "failed: " + str(r.get("failure"))] + [""] * 15 +
                             [f"{r['wall_seconds']:.0f}"])
                 continue
             rows.append([f"{aspect(r):g}", r.get("particles", ""), r.get("steps", ""),
@@ -1021,7 +1037,8 @@ def validation_section(study, results, figures, doc_dir, out):
                          f"**{r['runout_film_ratio']:.2f}**", f"{r['runout_ratio']:.2f}",
                          f"{r['height_surface']:.2f}", f"{r['height']:.2f}", f"{r['lube_height']:.2f}",
                          f"**{r['height_surface_ratio']:.2f}**", f"{r['height_ratio']:.2f}",
-                         f"{r['det_F_mean']:.4f}", f"{r['packing']:.2f}", f"{r.get('stop_time', float('nan')):.1f}",
+                         f"{r['det_F_mean']:.4f}", f"{r['packing']:.2f}", f"{r.get('static_mass', float('nan')):.2f}",
+                         f"{r.get('base_slip', float('nan')):.3f}", f"{r.get('stop_time', float('nan')):.1f}",
                          f"{r['wall_seconds']:.0f}", f"{step_seconds(r):.0f}"])
         lines += [f"**{sweep}**", "", md_table(rows, header), ""]
     sweeps = sweeps_of(results)

@@ -8,7 +8,7 @@
 # percentile top must be as far below H as the shape says (it is biased low on a peaked deposit),
 # the surface top H; the packing (volume over the area under the surface) 1, and 2 for particles
 # bunched to half their height. Also the
-# laws at a few aspect ratios, and the wall offset per kernel.
+# laws at a few aspect ratios, the wall offset per kernel, and where a known motion leaves the mass.
 # usage: bash study_sand_deposit.sh <caldera> <source-dir>
 set -u
 src=$2
@@ -74,6 +74,26 @@ check("axisymmetric law a=3", study.lube_laws(3, True)["runout"], 1.6 * math.sqr
 check("axisymmetric height a=3", study.lube_laws(3, True)["height"], 0.88 * 3 ** (1 / 6), 1e-12)
 for kernel, cells in (("linear", 1), ("quadratic", 2), ("cubic", 3)):
     check(f"wall offset {kernel}", study.wall_offset({"kernel": kernel, "domain": {"dx": 0.01}}), cells * 0.01, 1e-15)
+# Where the mass stops: a quarter column of particles (ids shuffled between the frames) whose lowest
+# tenth of R0 slides out by 0.3 R0 along the radius, the rest of it still; a quarter of the still
+# mass creeps by 0.4 dx (less than half a cell: static), the rest by 0.6 dx (moved).
+rng = np.random.default_rng(7)
+R0, dxm, n = 0.1, 0.01, 4000
+r, phi, y = R0 * np.sqrt(rng.random(n)), 0.5 * math.pi * rng.random(n), 0.1 * rng.random(n)
+x0 = np.column_stack([r * np.cos(phi), y, r * np.sin(phi)]) + off
+m = rng.uniform(1, 2, n)
+base = y < 0.1 * R0
+x1 = x0.copy()
+x1[base] += 0.3 * R0 * np.column_stack([np.cos(phi), 0 * phi, np.sin(phi)])[base]
+creep = np.where(np.arange(n) % 4 == 0, 0.4, 0.6) * dxm
+x1[~base, 1] -= creep[~base]
+order = rng.permutation(n)
+first = {"id": np.arange(n), "position": x0, "mass": m}
+last = {"id": np.arange(n)[order], "position": x1[order], "mass": m[order]}
+w = study.where_mass_stops(first, last, off, dxm, R0, True)
+check("base_slip", w["base_slip"], 0.3, 1e-12)
+still = ~base & (np.arange(n) % 4 == 0)
+check("static_mass", w["static_mass"], m[still].sum() / m.sum(), 1e-12)
 check("wall offset cells 1", study.wall_offset({"domain": {"dx": 0.01}, "boundaries": {"cells": 1}}), 0.01, 1e-15)
 print("ok")
 PY
