@@ -69,7 +69,7 @@ foreach(level ${CALDERA_ISA_LEVELS})
   target_compile_options(caldera_isa_${level} PRIVATE -fno-math-errno ${CALDERA_ISA_FLAGS_${level}})
   # OMPI_SKIP_MPICXX: Open MPI's C++ bindings would put their inline virtual functions here too.
   target_compile_definitions(caldera_isa_${level} PRIVATE CALDERA_ISA_NS=isa_${level} OMPI_SKIP_MPICXX MPICH_SKIP_MPICXX
-                             ${CALDERA_EIGEN_ALIGN})
+                             ${CALDERA_EIGEN_ALIGN} $<$<BOOL:${CALDERA_SANITIZE}>:CALDERA_SANITIZE_BUILD>)
   target_include_directories(caldera_isa_${level} PRIVATE ${PROJECT_SOURCE_DIR}/src)
   target_link_libraries(caldera_isa_${level} PRIVATE PkgConfig::PETSC MPI::MPI_CXX Eigen3::Eigen
     HDF5::HDF5 yaml-cpp nlohmann_json::nlohmann_json METIS::METIS)

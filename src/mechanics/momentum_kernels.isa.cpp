@@ -10,20 +10,22 @@
 
 namespace caldera::CALDERA_ISA_NS {
 
+#include "core/isa_flatten.hpp"
+
 template <int D>
-__attribute__((flatten)) void momentumToGrid(int order, const BlockGrid<D>& grid, const Particles<D>& P,
-                                             const MomentumFields<D>& f, double dt, double* nodes) {
+CALDERA_FLATTEN void momentumToGrid(int order, const BlockGrid<D>& grid, const Particles<D>& P,
+                                    const MomentumFields<D>& f, double dt, double* nodes) {
   withKernel(order, [&](auto k) { transferMomentumToGrid<D, decltype(k)>(grid, P, f, dt, nodes); });
 }
 
 template <int D>
-__attribute__((flatten)) void velocityToGrid(int order, const BlockGrid<D>& grid, const Particles<D>& P,
-                                             const MomentumFields<D>& f, double* nodes) {
+CALDERA_FLATTEN void velocityToGrid(int order, const BlockGrid<D>& grid, const Particles<D>& P,
+                                    const MomentumFields<D>& f, double* nodes) {
   withKernel(order, [&](auto k) { transferVelocityToGrid<D, decltype(k)>(grid, P, f, nodes); });
 }
 
 template <int D>
-__attribute__((flatten)) typename ConstitutiveResponse<D>::Seconds toParticles(
+CALDERA_FLATTEN typename ConstitutiveResponse<D>::Seconds toParticles(
     int order, const BlockGrid<D>& grid, Particles<D>& P, const MomentumFields<D>& f, double dt, const double* nodes,
     const double* gradientNodes, const FlipPart& flip, ConstitutiveResponse<D>& response) {
   return withKernel(order, [&](auto k) {
