@@ -246,6 +246,8 @@ class SandCollapse:
              particles can bunch while det F stays 1, and then the volume over-reads the height
              (packing: the particles' volume over the area or volume under the bins' surfaces, 1
              when they are spread as their volumes say; 1.29 at a = 8 in 2D).
+      front_thick  as front_film, at a thickness of L0/20 instead of a cell: the same threshold at
+             every resolution (front_film's is a cell, so it reads thinner films on finer grids).
     run-out (L_inf - L0)/L0 and height H_inf/L0 from each; against Lube et al. 2005 (plane) or 2004
     (axisymmetric), see lube_laws. Also det F of the deposit (volume-weighted mean and minimum),
     the speed at the end and the stop time: when the front first came within 1 % of its final
@@ -305,12 +307,14 @@ class SandCollapse:
         axisymmetric = a.get("geometry", "plane") == "axisymmetric"
         frames = read_last_frame(folder)
         last = frames["last"]
-        d = deposit(last["position"], last["volume0"] * np.linalg.det(last["F"]), off, dx, dx / n, axisymmetric)
+        d = deposit(last["position"], last["volume0"] * np.linalg.det(last["F"]), off, dx, dx / n, axisymmetric,
+                    thickness=0.05 * L0)
         ratio = H0 / L0
         law = lube_laws(ratio, axisymmetric)
         m0, m1 = float(np.sum(frames["first"]["mass"])), float(np.sum(frames["last"]["mass"]))
         J = np.linalg.det(last["F"])
         out = {"L0": L0, "runout": (d["front"] - L0) / L0, "runout_film": (d["front_film"] - L0) / L0,
+               "runout_thick": (d["front_thick"] - L0) / L0,
                "height": d["top"] / L0, "height_surface": d["top_surface"] / L0, "packing": d["packing"],
                "lube_runout": law["runout"], "lube_height": law["height"],
                "lube_source": law["source"], "lube_regime": law["regime"],
@@ -345,9 +349,10 @@ def radius_height(x, off, axisymmetric):
     return r, x[:, 1] - off
 
 
-def deposit(x, volume, off, dx, spacing, axisymmetric):
+def deposit(x, volume, off, dx, spacing, axisymmetric, thickness=None):
     """Fronts and tops of a deposit (see SandCollapse): x the particle positions, volume their
-    current volumes, off the wall planes' distance from the faces, spacing the particle spacing."""
+    current volumes, off the wall planes' distance from the faces, spacing the particle spacing;
+    front_thick, with a thickness given, the film-free front at that thickness instead of a cell's."""
     r, z = radius_height(x, off, axisymmetric)
     edges = np.arange(int(math.ceil(max(float(np.max(r)), 0.0) / dx)) + 2) * dx
     if axisymmetric:  # the innermost quarter disk of radius dx holds only ~3 particle columns at 2x2x2
@@ -359,7 +364,11 @@ def deposit(x, volume, off, dx, spacing, axisymmetric):
     which = np.clip(np.searchsorted(edges, r, side="right") - 1, 0, len(edges) - 2)
     surface = np.zeros(len(edges) - 1)
     np.maximum.at(surface, which, z + 0.5 * spacing)
-    return {"front": float(np.percentile(r, 99.5)) + 0.5 * spacing,
+    extra = {}
+    if thickness is not None:
+        thick_enough = np.nonzero(h >= thickness)[0]
+        extra["front_thick"] = float(edges[thick_enough[-1] + 1]) if len(thick_enough) else 0.0
+    return extra | {"front": float(np.percentile(r, 99.5)) + 0.5 * spacing,
             "front_film": float(edges[thick[-1] + 1]) if len(thick) else 0.0,
             "top": float(np.percentile(z, 99.5)) + 0.5 * spacing,
             "top_surface": float(np.max(surface[thick])) if len(thick) else float(np.max(surface)),
@@ -1022,18 +1031,19 @@ def validation_section(study, results, figures, doc_dir, out):
     lines = section_header(study, results)
     for p in plot_validation(study, results, figures, out):
         lines += [f"![{os.path.basename(p)}]({os.path.relpath(p, doc_dir)})", ""]
-    header = ["a", "particles", "steps", "run-out: film-free front", "99.5 % front", "law", "ratio (film-free)",
+    header = ["a", "particles", "steps", "run-out: film-free front", "99.5 % front", "L0/20 thick", "law", "ratio (film-free)",
               "ratio (99.5 %)", "H∞/L0: surface", "99.5 %", "law", "ratio (surface)", "ratio (99.5 %)",
               "det F", "packing", "static mass", "base slip", "stop, √(H0/g)", "wall s", "step s"]
     for sweep in sweeps_of(results):
         rows = []
         for r in sorted((r for r in results if r["sweeps"][0] == sweep), key=aspect):
             if r.get("exit_code") != 0:
-                rows.append([f"{aspect(r):g}", "", "", "failed: " + str(r.get("failure"))] + [""] * 15 +
+                rows.append([f"{aspect(r):g}", "", "", "failed: " + str(r.get("failure"))] + [""] * 16 +
                             [f"{r['wall_seconds']:.0f}"])
                 continue
             rows.append([f"{aspect(r):g}", r.get("particles", ""), r.get("steps", ""),
-                         f"{r['runout_film']:.2f}", f"{r['runout']:.2f}", f"{r['lube_runout']:.2f}",
+                         f"{r['runout_film']:.2f}", f"{r['runout']:.2f}", f"{r.get('runout_thick', float('nan')):.2f}",
+                         f"{r['lube_runout']:.2f}",
                          f"**{r['runout_film_ratio']:.2f}**", f"{r['runout_ratio']:.2f}",
                          f"{r['height_surface']:.2f}", f"{r['height']:.2f}", f"{r['lube_height']:.2f}",
                          f"**{r['height_surface_ratio']:.2f}**", f"{r['height_ratio']:.2f}",

@@ -51,6 +51,9 @@ for axisymmetric in (False, True):
         sys.exit(1)
     # within a bin, plus the lattice's staircase: its height is known to a spacing s, its foot to s L/H
     check(f"{tag} front_film", d["front_film"], L * (1 - dx / H), dx + s * L / H)
+    # at a thickness of 4 cells instead of one: where the wedge or cone is that thick
+    check(f"{tag} front_thick", study.deposit(x + off, volume, off, dx, s, axisymmetric, thickness=4 * dx)["front_thick"],
+          L * (1 - 4 * dx / H), dx + s * L / H)
     # the percentile top of a peaked deposit lies below its peak: 0.5 % of the particles are above
     # H (1 - q^(1/2)) in a wedge, H (1 - q^(1/3)) in a cone, q = 0.005 N / N_inside_the_foot
     q = 0.005 * len(x) / np.count_nonzero(r[keep] < L)
