@@ -8,8 +8,8 @@ case "$variant" in
   # folder configured native before the portable default does not stay native).
   release) dir=$root/build; flags=(-DCMAKE_BUILD_TYPE=Release "-DCALDERA_NATIVE=${CALDERA_NATIVE:-OFF}") ;;
   # Debug (asserts on) at -O1: the sanitizers stay exact and the tests run in minutes, not hours.
-  # One kernel level (CALDERA_NATIVE=ON, which adds no -march in Debug): the flattened kernels take
-  # ~10 GB each to compile with ASan, and three at once ran a 24 GB machine out of memory.
+  # One kernel level (CALDERA_NATIVE=ON, which adds no -march in Debug): the levels share their
+  # source, which is what the sanitizers check; unflattened there (core/isa_flatten.hpp).
   debug-sanitize) dir=$root/build-asan; flags=(-DCMAKE_BUILD_TYPE=Debug "-DCMAKE_CXX_FLAGS_DEBUG=-g -O1" -DCALDERA_SANITIZE=ON -DCALDERA_NATIVE=ON) ;;
   *) echo "scripts/build.sh: unknown variant '$variant' (allowed: release, debug-sanitize)" >&2; exit 2 ;;
 esac
