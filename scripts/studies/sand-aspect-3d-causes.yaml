@@ -1,5 +1,5 @@
 # Why the 3D collapse moves with the resolution (issue: 3D sand that converges): the a = 1 column of
-# sand-aspect-3d at 10 cells across R0, one candidate changed at a time.
+# sand-aspect-3d at 10 cells across R0, one candidate changed at a time, and two at 20 cells (1.5 h).
 #   scripts/study.py run scripts/studies/sand-aspect-3d-causes.yaml [--ranks N] [--out DIR]
 name: sand-aspect-3d-causes
 kind: sand_collapse
@@ -44,3 +44,10 @@ sweeps:
   - {name: half the time step (CFL 0.25), cases: [{time.cfl: 0.25}]}
   - {name: 20 cells across R0, cases: [{domain.dx: 0.005}]}
   - {name: 20 cells across R0 and a wall layer of one node row, cases: [{domain.dx: 0.005, boundaries.cells: 1}]}
+guidance: >
+  docs/sand.md, "Why the 3D run-out moves with the cell". At 10 cells the particles, the kernel, the
+  step and the floor's friction leave the fronts within a bin (film-free 0.60, 99.5 % 0.66-0.70);
+  the static mass is 0.31 at 10 and 20 cells alike; the finer deposit has one more annulus of toe
+  (its front stops about 7 mm thick, the coarse one's about a cell): a layer a cell thick is within
+  a kernel radius of the sticky floor's nodes. A one-row wall layer slides instead (static 0.05,
+  H_inf 0.63) and converges no better.
