@@ -208,16 +208,18 @@ int main(int argc, char** argv) {
     std::cerr << "caldera: [rank " << rank << "] " << e.what() << "\n";
     MPI_Abort(MPI_COMM_WORLD, kExitFailure);
   }
-  // This rank's outcome: its exit code, the line it prints, and whether every rank shares it (then
-  // the exit agreement waits for every rank; otherwise some may be blocked where this one left).
+  // This rank's outcome: its exit code, the line it prints ("caldera: " kind what, with "[rank r] "
+  // before the kind when it is named), and whether every rank shares it (then the exit agreement
+  // waits for every rank; otherwise some may be blocked where this one left).
   int code = kExitOk;
-  std::string what, prefix;
-  bool everyRank = true;
-  const auto failed = [&](int c, const std::string& p, const std::string& w, bool all) {
+  std::string kind, what;
+  bool everyRank = true, named = false;  // named: an unexpected failure always says which rank
+  const auto failed = [&](int c, const std::string& k, const std::string& w, bool all, bool n = false) {
     code = c;
-    prefix = p;
+    kind = k;
     what = w;
     everyRank = all;
+    named = n;
   };
   bool petsc = false;  // PETSc initialised: finalised before MPI
   try {
@@ -278,24 +280,24 @@ int main(int argc, char** argv) {
                                    : runScene<3>(scene, restart, overwrite, progressSeconds);
     }
   } catch (const InputError& e) {
-    failed(kExitBadInput, "caldera: error: ", e.what(), everyRankThrew(e));
+    failed(kExitBadInput, "error: ", e.what(), everyRankThrew(e));
   } catch (const StoppedDuringSetup& e) {
-    failed(kExitStopped, "caldera: ", e.what(), true);  // every rank stops there (seedBodies agrees)
+    failed(kExitStopped, "", e.what(), true);  // every rank stops there (seedBodies agrees)
   } catch (const NumericalError& e) {
-    failed(kExitNumerical, "caldera: numerical failure: ", e.what(), everyRankThrew(e));
+    failed(kExitNumerical, "numerical failure: ", e.what(), everyRankThrew(e));
   } catch (const std::exception& e) {
-    failed(kExitFailure, "caldera: [rank " + std::to_string(rank) + "] ", e.what(), everyRankThrew(e));
+    failed(kExitFailure, "", e.what(), everyRankThrew(e), true);
   }
   // Rank 0's console is the run's report: output that could not be written is a failure (a full
   // disk under `caldera check > file`), this rank's alone.
   if (!(std::cout << std::flush) && exitGravity(kExitFailure) > exitGravity(code))
-    failed(kExitFailure, "caldera: error: ", "cannot write to the standard output", false);
+    failed(kExitFailure, "error: ", "cannot write to the standard output", false);
   // One exit code on every rank; the lowest rank with it prints its line (to the standard output
   // for a stop), and a rank whose own message differs prints its own too.
   const auto print = [&](bool tagged) {
     std::ostream& to = code == kExitStopped ? std::cout : std::cerr;
-    to << (tagged && prefix.rfind("caldera: [rank", 0) != 0 ? "caldera: [rank " + std::to_string(rank) + "] " + prefix.substr(9) : prefix)
-       << what << "\n" << std::flush;
+    to << "caldera: " << (tagged || named ? "[rank " + std::to_string(rank) + "] " : "") << kind << what << "\n"
+       << std::flush;
   };
   constexpr double kGraceSeconds = 15;  // for ranks that throw at once in step, unwinding included
   int exitCode = code;

@@ -29,6 +29,14 @@ struct Agreed : E, AgreedFailure {
 };
 inline bool everyRankThrew(const std::exception& e) { return dynamic_cast<const AgreedFailure*>(&e) != nullptr; }
 
+// Rank source's text, on every rank of comm. Collective.
+inline void broadcast(MPI_Comm comm, int source, std::string& text) {
+  int len = static_cast<int>(text.size());
+  CALDERA_MPI(MPI_Bcast(&len, 1, MPI_INT, source, comm));
+  text.resize(static_cast<std::size_t>(len));
+  CALDERA_MPI(MPI_Bcast(text.data(), len, MPI_CHAR, source, comm));
+}
+
 // Runs body on every rank; if it threw on any rank, every rank throws: the error of the lowest
 // rank among those with the gravest kind (InputError > NumericalError > any other), with its
 // message, as that kind. Collective over comm.
@@ -54,10 +62,7 @@ inline void agreeOnFailure(MPI_Comm comm, const std::function<void()>& body) {
   CALDERA_MPI(MPI_Comm_rank(comm, &rank));
   int mine = kind == worst ? rank : INT_MAX, source = 0;
   CALDERA_MPI(MPI_Allreduce(&mine, &source, 1, MPI_INT, MPI_MIN, comm));
-  int len = static_cast<int>(message.size());
-  CALDERA_MPI(MPI_Bcast(&len, 1, MPI_INT, source, comm));
-  message.resize(static_cast<std::size_t>(len));
-  CALDERA_MPI(MPI_Bcast(message.data(), len, MPI_CHAR, source, comm));
+  broadcast(comm, source, message);
   if (worst == 3) throw Agreed<InputError>(message);
   if (worst == 2) throw Agreed<NumericalError>(message);
   throw Agreed<std::runtime_error>(message);
@@ -123,10 +128,7 @@ inline ExitAgreement agreeOnExit(MPI_Comm comm, int code, const std::string& mes
   a.code = code;
   a.message = message;
   CALDERA_MPI(MPI_Bcast(&a.code, 1, MPI_INT, a.source, comm));
-  int len = static_cast<int>(a.message.size());
-  CALDERA_MPI(MPI_Bcast(&len, 1, MPI_INT, a.source, comm));
-  a.message.resize(static_cast<std::size_t>(len));
-  CALDERA_MPI(MPI_Bcast(a.message.data(), len, MPI_CHAR, a.source, comm));
+  broadcast(comm, a.source, a.message);
   return a;
 }
 

@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <functional>
 #include <map>
-#include <sstream>
 
 #include "scene/number_text.hpp"
 #include "scene/schema.hpp"
@@ -35,7 +34,6 @@ const std::vector<MaterialNeeds> kMaterialNeeds = {
 };
 
 bool isSand(const std::optional<Model>& model) { return model && isHencky(*model); }
-
 
 template <class E>
 E parsed(const Names& names, const std::string& v) {  // names in enum order

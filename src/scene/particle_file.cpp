@@ -29,7 +29,6 @@ std::vector<std::string> splitCsv(const std::string& line) {
   return cells;
 }
 
-
 }  // namespace
 
 bool ParticleFile::has(const std::string& column) const {

@@ -51,7 +51,6 @@ const std::vector<EffectNeeds> kEffectNeeds = {
     {Effect::PlasticHeating, {Effect::Plasticity, Effect::Heat}},
 };
 
-
 struct Box {
   Vector lower, upper;
 };

@@ -26,27 +26,24 @@ sed -e 's|^output:.*|output: {write: false}|' "$src/configs/scenes/confined-heat
 rank='"$0" "$@"; echo $? > "'"$work"'/rc.$OMPI_COMM_WORLD_RANK"'
 full='"$0" "$@" > /dev/full; echo $? > "'"$work"'/rc.$OMPI_COMM_WORLD_RANK"'
 codes() { echo "$(cat "$work/rc.0" 2>/dev/null || echo none) $(cat "$work/rc.1" 2>/dev/null || echo none)"; }
+# After case N (mpirun's exit code rc): no hang, the ranks' exit codes as expected, the message once.
+agreed() {  # <N> <rc> <expected codes> <message pattern>
+  echo "mpirun exit $2; the ranks exit $(codes); $(grep -m1 '^caldera' "$work/err$1")"
+  [ "$2" -ne 124 ] || fail "the run hung (timeout)"
+  [ "$(codes)" = "$3" ] || { cat "$work/err$1"; fail "the ranks exit $(codes), expected $3"; }
+  [ "$(grep -c "$4" "$work/err$1")" -eq 1 ] || { cat "$work/err$1"; fail "expected the message once: $4"; }
+}
 
 echo "=== 1. rank 0's standard output is /dev/full (caldera check, 2 ranks)"
 rm -f "$work"/rc.*
 timeout 120 "$mpirun" -n 2 bash -c "$full" "$caldera" check "$work/a/scene.yaml" > "$work/log1" 2> "$work/err1"
-rc=$?
-echo "mpirun exit $rc; the ranks exit $(codes); $(grep -m1 '^caldera' "$work/err1")"
-[ $rc -ne 124 ] || fail "the run hung (timeout)"
-[ "$(codes)" = "1 1" ] || { cat "$work/err1"; fail "the ranks exit $(codes), expected 1 1"; }
-[ "$(grep -c 'cannot write to the standard output' "$work/err1")" -eq 1 ] ||
-  { cat "$work/err1"; fail "expected the message once"; }
+agreed 1 $? "1 1" '^caldera: error: cannot write to the standard output'
 
 echo "=== 2. rank 1's folder has no scene.yaml (caldera check, 2 ranks, mpirun -wdir)"
 rm -f "$work"/rc.*
 timeout 120 "$mpirun" -n 1 -wdir "$work/a" bash -c "$rank" "$caldera" check scene.yaml \
   : -n 1 -wdir "$work/b" bash -c "$rank" "$caldera" check scene.yaml > "$work/log2" 2> "$work/err2"
-rc=$?
-echo "mpirun exit $rc; the ranks exit $(codes); $(grep -m1 '^caldera' "$work/err2")"
-[ $rc -ne 124 ] || fail "the run hung (timeout)"
-[ "$(codes)" = "2 2" ] || { cat "$work/err2"; fail "the ranks exit $(codes), expected 2 2"; }
-[ "$(grep -c '^caldera: error: scene.yaml: cannot read the scene file' "$work/err2")" -eq 1 ] ||
-  { cat "$work/err2"; fail "expected rank 1's message once"; }
+agreed 2 $? "2 2" '^caldera: error: scene.yaml: cannot read the scene file'
 ! grep -q '^particles:' "$work/log2" || fail "rank 0 went on with the scene"
 
 echo "=== 3. -heat_ksp_type notakrylov on rank 1's command line alone (caldera check, 2 ranks)"
