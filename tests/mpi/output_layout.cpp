@@ -12,7 +12,6 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 
 using namespace caldera;
 namespace fs = std::filesystem;
@@ -64,14 +63,6 @@ void resetDir(const std::string& dir) {
   MPI_Barrier(MPI_COMM_WORLD);
 }
 
-std::vector<std::string> split(const std::string& s) {
-  std::vector<std::string> out;
-  std::stringstream in(s);
-  std::string item;
-  while (std::getline(in, item, ',')) out.push_back(item);
-  return out;
-}
-
 // Compares two frame files: root attributes, field list, and every dataset value for value.
 void expectSameFrame(const std::string& a, const std::string& b) {
   h5::Id fa = h5::openFileSerial(a), fb = h5::openFileSerial(b);
@@ -82,7 +73,7 @@ void expectSameFrame(const std::string& a, const std::string& b) {
   h5::Id ga = h5::openGroup(fa, "particles", a), gb = h5::openGroup(fb, "particles", b);
   const std::string names = h5::readStringAttribute(ga, "field_names", a);
   ASSERT_EQ(names, h5::readStringAttribute(gb, "field_names", b));
-  for (const std::string& name : split(names)) {
+  for (const std::string& name : splitNames(names)) {
     h5::Id da = h5::openDataset(ga, name, a), db = h5::openDataset(gb, name, b);
     ASSERT_EQ(h5::shape(da, a), h5::shape(db, b)) << name;
     ASSERT_EQ(h5::isInteger(da, a), h5::isInteger(db, b)) << name;
