@@ -251,7 +251,8 @@ class SandCollapse:
     run-out (L_inf - L0)/L0 and height H_inf/L0 from each; against Lube et al. 2005 (plane) or 2004
     (axisymmetric), see lube_laws. Also det F of the deposit (volume-weighted mean and minimum),
     the speed at the end and the stop time: when the front first came within 1 % of its final
-    value (from every written frame), in units of sqrt(H0/g). Where the mass stops, from each
+    value (from every written frame), in units of sqrt(H0/g); height_at_stop, the surface top over L0
+    at that frame, and settling, what the surface top lost after it (over L0). Where the mass stops, from each
     particle's way from the first frame to the last: static_mass, the mass fraction that moved less
     than half a cell; base_slip, the mean outward move over L0 of the mass that started in the
     lowest L0/10 above the floor plane (a layer of the same thickness at every resolution).
@@ -328,9 +329,11 @@ class SandCollapse:
         for k in ("height", "height_surface"):
             out[k + "_ratio"] = out[k] / law["height"]
         out.update(where_mass_stops(frames["first"], last, off, dx, L0, axisymmetric))
-        stop = stop_time(folder, off, dx, n, axisymmetric)
+        stop = stopping(folder, off, dx, n, axisymmetric)
         if stop is not None:  # None once the run's middle frames are deleted (a reanalysis)
-            out["stop_time"] = stop / math.sqrt(H0 / 9.81)
+            out["stop_time"] = stop[0] / math.sqrt(H0 / 9.81)
+            out["height_at_stop"] = stop[1] / L0
+            out["settling"] = (stop[1] - d["top_surface"]) / L0
         return out
 
 
@@ -403,9 +406,10 @@ def where_mass_stops(first, last, off, dx, L0, axisymmetric):
             "base_slip": float(np.average(r1[base] - r0[base], weights=m[base]) / L0)}
 
 
-def stop_time(folder, off, dx, n, axisymmetric):
-    """The first frame time at which the 99.5th-percentile front is within 1 % of its final value
-    (None with fewer than three frames)."""
+def stopping(folder, off, dx, n, axisymmetric):
+    """When the front stopped and what the deposit's height did after: the first frame time at which
+    the 99.5th-percentile front is within 1 % of its final value, and the surface top (deposit's
+    top_surface) at that frame, from every written frame (None with fewer than three frames)."""
     import h5py
     names = sorted(f for f in os.listdir(folder) if re.fullmatch(r"frame_\d+\.h5", f))
     if len(names) < 3:
@@ -413,11 +417,13 @@ def stop_time(folder, off, dx, n, axisymmetric):
     series = []
     for name in names:
         with h5py.File(os.path.join(folder, name), "r") as h:
-            x = h["particles"]["position"][...]
+            g = h["particles"]
+            x = g["position"][...]
             r, _ = radius_height(x, off, axisymmetric)
-            series.append((float(h.attrs["time"]), float(np.percentile(r, 99.5))))
+            top = deposit(x, g["volume0"][...] * np.linalg.det(g["F"][...]), off, dx, dx / n, axisymmetric)["top_surface"]
+            series.append((float(h.attrs["time"]), float(np.percentile(r, 99.5)), top))
     final = series[-1][1]
-    return next(t for t, f in series if abs(f - final) <= 0.01 * final)
+    return next((t, top) for t, f, top in series if abs(f - final) <= 0.01 * final)
 
 
 class HeatModeRotated:
@@ -1033,12 +1039,12 @@ def validation_section(study, results, figures, doc_dir, out):
         lines += [f"![{os.path.basename(p)}]({os.path.relpath(p, doc_dir)})", ""]
     header = ["a", "particles", "steps", "run-out: film-free front", "99.5 % front", "L0/20 thick", "law", "ratio (film-free)",
               "ratio (99.5 %)", "H∞/L0: surface", "99.5 %", "law", "ratio (surface)", "ratio (99.5 %)",
-              "det F", "packing", "static mass", "base slip", "stop, √(H0/g)", "wall s", "step s"]
+              "det F", "packing", "static mass", "base slip", "stop, √(H0/g)", "H/L0 at stop", "settling", "wall s", "step s"]
     for sweep in sweeps_of(results):
         rows = []
         for r in sorted((r for r in results if r["sweeps"][0] == sweep), key=aspect):
             if r.get("exit_code") != 0:
-                rows.append([f"{aspect(r):g}", "", "", "failed: " + str(r.get("failure"))] + [""] * 16 +
+                rows.append([f"{aspect(r):g}", "", "", "failed: " + str(r.get("failure"))] + [""] * 18 +
                             [f"{r['wall_seconds']:.0f}"])
                 continue
             rows.append([f"{aspect(r):g}", r.get("particles", ""), r.get("steps", ""),
@@ -1049,6 +1055,7 @@ def validation_section(study, results, figures, doc_dir, out):
                          f"**{r['height_surface_ratio']:.2f}**", f"{r['height_ratio']:.2f}",
                          f"{r['det_F_mean']:.4f}", f"{r['packing']:.2f}", f"{r.get('static_mass', float('nan')):.2f}",
                          f"{r.get('base_slip', float('nan')):.3f}", f"{r.get('stop_time', float('nan')):.1f}",
+                         f"{r.get('height_at_stop', float('nan')):.2f}", f"{r.get('settling', float('nan')):.3f}",
                          f"{r['wall_seconds']:.0f}", f"{step_seconds(r):.0f}"])
         lines += [f"**{sweep}**", "", md_table(rows, header), ""]
     sweeps = sweeps_of(results)

@@ -65,8 +65,9 @@ struct ConstitutiveFields {
 };
 
 // Sand: F <- projected F, tau, plastic strain, return case, wave speed (and the dilation of a
-// material with the volume correction) of every particle whose material yields. at(p, m, stretch)
-// gives the material of p at its state and its thermal stretch (F_E = F / stretch); heat(p, m,
+// material with the volume correction) of every particle whose material yields. at(p, scratch,
+// stretch) gives the material of p at its state (a reference to the scene's material, or to
+// `scratch` where it made one) and its thermal stretch (F_E = F / stretch); heat(p, m,
 // dpsi) is told the elastic energy per reference volume the projection removed. dt: the step that
 // led to these states (μ(I)'s plastic rate; 0 for the stress of a state no step produced, which
 // μ(I) then projects with its static cone). Call (p) for each particle, then finish().
@@ -83,7 +84,7 @@ class PlasticityUpdate {
   void operator()(std::size_t p) {
     if (!materials_[static_cast<int>(material_[p])].yield) return;
     const int l = lanes_.next();
-    at_(p, m_[l], stretch_[l]);
+    m_[l] = &at_(p, scratch_[l], stretch_[l]);
     lanes_.Fe(l) = stretch_[l] == 1 ? F_[p] : Mat<D>(F_[p] / stretch_[l]);
     if (lanes_.push(p)) flush();
   }
@@ -93,7 +94,7 @@ class PlasticityUpdate {
  private:
   void flush() {
     lanes_.flush([&](std::size_t p, int l, Mat<D>& Fe, const Svd<D>& s) {
-      const Material& m = m_[l];
+      const Material& m = *m_[l];
       assert(dilation_ || !m.spec->volume_correction);  // the simulation adds the field with the key
       double* dilation = m.spec->volume_correction ? &dilation_[p] : nullptr;
       const PlasticUpdate<D> u = projectDeformation<D>(m.elasticity, *m.yield, Fe, s, dt_, dilation);
@@ -119,7 +120,8 @@ class PlasticityUpdate {
   PlasticityReport& report_;
   double dt_;
   SvdLanes<D> lanes_;
-  Material m_[kLanes];
+  const Material* m_[kLanes];
+  Material scratch_[kLanes];
   double stretch_[kLanes];
 };
 
@@ -136,7 +138,7 @@ class ElasticUpdate {
     if (materials_[static_cast<int>(material_[p])].yield) return;
     const int l = lanes_.next();
     double stretch;
-    at_(p, m_[l], stretch);
+    m_[l] = &at_(p, scratch_[l], stretch);
     lanes_.Fe(l) = stretch == 1 ? F_[p] : Mat<D>(F_[p] / stretch);
     if (lanes_.push(p)) flush();
   }
@@ -146,7 +148,7 @@ class ElasticUpdate {
  private:
   void flush() {
     lanes_.flush([&](std::size_t p, int l, Mat<D>& Fe, const Svd<D>& s) {
-      const ElasticResponse<D> r = elasticResponse<D>(m_[l].elasticity, Fe, s, m_[l].spec->density);
+      const ElasticResponse<D> r = elasticResponse<D>(m_[l]->elasticity, Fe, s, m_[l]->spec->density);
       tau_[p] = r.tau;
       c_[p] = r.wave_speed;
     });
@@ -159,7 +161,8 @@ class ElasticUpdate {
   double* c_;
   At at_;
   SvdLanes<D> lanes_;
-  Material m_[kLanes];
+  const Material* m_[kLanes];
+  Material scratch_[kLanes];
 };
 
 }  // namespace caldera

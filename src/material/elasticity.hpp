@@ -18,7 +18,7 @@ inline Mat<D> kirchhoff(const Elasticity& e, const Mat<D>& F) {
     return e.mu * (F * F.transpose() - Mat<D>::Identity()) + e.lambda * logJ * Mat<D>::Identity();
   }
   const Svd<D> s = svd(F);
-  return s.U * principalKirchhoff<D>(e, s.sigma).asDiagonal() * s.U.transpose();
+  return rotatedDiagonal<D>(s.U, principalKirchhoff<D>(e, s.sigma));
 }
 
 template <int D>
@@ -46,7 +46,8 @@ inline double largestEigenvalue(const PrincipalTangent<D>& t) {
     // The largest root of the characteristic cubic q(k) = prod (k - a_i) - c sum_{i<j} (k - a_i)(k - a_j).
     // q is increasing and convex right of that root, so Newton from the bound max a + D c comes
     // down to it monotonically and quadratically (<= 9 steps; the secular equation's Newton from
-    // the pole side crept along for up to 100). It stops when round-off stalls the descent.
+    // the pole side crept along for up to 100). It stops when round-off stalls the descent or
+    // a step below 1e-9 k was taken: the error left is of order (1e-9)^2 k.
     double k = t.diag.maxCoeff() + D * t.c;
     for (int it = 0; it < 100; ++it) {
       const Eigen::Array3d r = k - t.diag.array();
@@ -54,7 +55,9 @@ inline double largestEigenvalue(const PrincipalTangent<D>& t) {
       const double q = r[0] * r[1] * r[2] - t.c * pairs, dq = pairs - 2 * t.c * r.sum();
       const double next = k - q / dq;
       if (!(next < k)) break;
+      const bool converged = k - next <= 1e-9 * k;
       k = next;
+      if (converged) break;
     }
     return k;
   } else {
@@ -106,7 +109,7 @@ template <int D>
 inline ElasticResponse<D> elasticResponse(const Elasticity& e, const Mat<D>& F, const Svd<D>& s, double rho0) {
   const Mat<D> tau = e.model == Model::NeoHookean  // exact zero at F = I, like kirchhoff()
                          ? kirchhoff<D>(e, F)
-                         : Mat<D>(s.U * principalKirchhoff<D>(e, s.sigma).asDiagonal() * s.U.transpose());
+                         : rotatedDiagonal<D>(s.U, principalKirchhoff<D>(e, s.sigma));
   return {tau, waveSpeedFromSigma<D>(e, s.sigma, rho0)};
 }
 

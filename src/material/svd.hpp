@@ -27,6 +27,20 @@ struct Svd {
   Mat<D> V;
 };
 
+// U diag(d) U^T, symmetric bit for bit (a Kirchhoff stress from its principal values): each entry
+// below the diagonal is computed once.
+template <int D>
+inline Mat<D> rotatedDiagonal(const Mat<D>& U, const Vec<D>& d) {
+  Mat<D> out;
+  for (int j = 0; j < D; ++j)
+    for (int i = j; i < D; ++i) {
+      double sum = 0;
+      for (int k = 0; k < D; ++k) sum += U(i, k) * d(k) * U(j, k);
+      out(i, j) = out(j, i) = sum;
+    }
+  return out;
+}
+
 namespace detail {
 
 // One Jacobi rotation on columns p, q of B (and V) that makes them orthogonal. Returns whether it

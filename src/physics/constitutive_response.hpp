@@ -66,15 +66,17 @@ class ConstitutiveResponse {
     const double* liquid = phase_ ? P.data(phase_->liquid_fraction) : nullptr;
     double dissipated = 0;
     PlasticityReport report;
-    // The parameters of particle p (at its temperature when couplings are on) and its thermal stretch.
-    auto at = [&](std::size_t p, Material& m, double& stretch) {
+    // The parameters of particle p and its thermal stretch: its material, or with couplings on the
+    // material at its temperature, made in `scratch`.
+    auto at = [&](std::size_t p, Material& scratch, double& stretch) -> const Material& {
       const Material& base = materials_[static_cast<int>(material[p])];
       stretch = 1;
       if constexpr (Thermal) {
-        m = materialAt(base, theta[p], liquid ? liquid[p] : 0);
+        scratch = materialAt(base, theta[p], liquid ? liquid[p] : 0);
         if (expansion_) stretch = thermalStretch(*base.spec, theta[p]);
+        return scratch;
       } else {
-        m = base;
+        return base;
       }
     };
     // Plastic heating: the elastic energy the projection removed becomes heat on the particle.

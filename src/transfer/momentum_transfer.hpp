@@ -1,6 +1,8 @@
 // MLS-MPM momentum transfers (spec section 0). Grid layout per node: [m, (m v)_0 .. (m v)_{D-1}],
 // after the grid update [m, v_0 .. v_{D-1}].
 #pragma once
+#include <cassert>
+
 #include "particles/particles.hpp"
 #include "transfer/stencil.hpp"
 
@@ -143,8 +145,8 @@ struct FlipPart {
 };
 
 // G2P: v_p = sum N_i v_i;  C_p = sum v_i grad Phi_i^T;  x_p += dt v_p;  F_p <- (I + dt C_p) F_p.
-// C comes from `gradientNodes` (linear B-splines: the remapped velocity above), by default `nodes`;
-// with flip.beta > 0, v_p has the FLIP part above.
+// C comes from `gradientNodes` with linear B-splines (the remapped velocity above), by default
+// `nodes`; the MLS kernels take v and C from `nodes`. With flip.beta > 0, v_p has the FLIP part above.
 // after(p) runs once particle p is updated, while its F is in cache (the constitutive update).
 struct NoParticleHook {
   void operator()(std::size_t) const {}
@@ -171,32 +173,32 @@ void transferVelocityToParticles(const BlockGrid<D>& grid, Particles<D>& P, cons
   };
   if constexpr (Kernel::mls) {
     // C = D^-1 sum N_i v_i (x_i - x_p)^T: column a sums N_i v_i times the offset along axis a, so
-    // the sum over the nodes below axis a is taken once and multiplied by that axis's offset.
+    // the sum over the nodes below axis a is taken once and multiplied by that axis's offset. The
+    // sum over all nodes is v_p: one load and one product per node.
+    assert(gradientNodes == nodes);
     const double invD = Kernel::inverseD / (grid.lattice().dx * grid.lattice().dx);
     const int NB = grid.nodesPerBlock();
     AxisStencil<D, Kernel> st;
     for (std::size_t p = 0; p < P.size(); ++p) {
       st.compute(grid, x[p], block[p]);
-      Node vsum = Node::Zero();
-      Node g[D];    // g[a]: sum of N_i [m_i, v_i] over the current row along axes 0..a
-      Node col[D];    // [., B column a]
+      Node g[D];    // g[a]: sum of N_i [m_i, v_i] over the current row along axes 0..a (g[D-1]: all nodes)
+      Node col[D];  // [., B column a]
+      g[D - 1].setZero();
       for (int a = 0; a < D; ++a) col[a].setZero();
       forEachNode<D, Kernel>(
           st, NB, [&](int a, int) { g[a - 1].setZero(); },
           [&](int a, int i) {
             col[a] += st.off[a][i] * g[a - 1];
-            if (a + 1 < D) g[a] += g[a - 1];
+            g[a] += g[a - 1];
           },
           [&](double w, int i, int node) {
-            const std::size_t n = static_cast<std::size_t>(node) * K;
-            vsum += w * Eigen::Map<const Node>(nodes + n);
-            const Node gi = w * Eigen::Map<const Node>(gradientNodes + n);
+            const Node gi = w * Eigen::Map<const Node>(nodes + static_cast<std::size_t>(node) * K);
             g[0] += gi;
             col[0] += st.off[0][i] * gi;
           });
       Mat<D> B;
       for (int a = 0; a < D; ++a) B.col(a) = col[a].template tail<D>();
-      finish(p, vsum.template tail<D>(), invD * B, [&] {
+      finish(p, g[D - 1].template tail<D>(), invD * B, [&] {
         Vec<D> u = Vec<D>::Zero();
         forEachNode<D, Kernel>(
             st, NB, [](int, int) {}, [](int, int) {},

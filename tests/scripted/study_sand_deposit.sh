@@ -8,7 +8,8 @@
 # percentile top must be as far below H as the shape says (it is biased low on a peaked deposit),
 # the surface top H; the packing (volume over the area under the surface) 1, and 2 for particles
 # bunched to half their height. Also the
-# laws at a few aspect ratios, the wall offset per kernel, and where a known motion leaves the mass.
+# laws at a few aspect ratios, the wall offset per kernel, where a known motion leaves the mass, and
+# when a front stops and how high its deposit is then.
 # usage: bash study_sand_deposit.sh <caldera> <source-dir>
 set -u
 src=$2
@@ -97,6 +98,25 @@ w = study.where_mass_stops(first, last, off, dxm, R0, True)
 check("base_slip", w["base_slip"], 0.3, 1e-12)
 still = ~base & (np.arange(n) % 4 == 0)
 check("static_mass", w["static_mass"], m[still].sum() / m.sum(), 1e-12)
+# When the front stops: frames of a block whose front runs out from 0.1 to 0.3 m until t = 0.5 and
+# stays, while its height drops from 0.1 to 0.08 m after: the stop is the t = 0.5 frame, the height
+# at the stop the block's top then (its highest particle plus half a spacing).
+import h5py, os, tempfile
+folder, nx, nz = tempfile.mkdtemp(), 80, 20
+for k in range(11):
+    t = 0.1 * k
+    front, height = 0.1 + 0.4 * min(t, 0.5), 0.1 - 0.04 * max(t - 0.5, 0.0)
+    X, Z = np.meshgrid((np.arange(nx) + 0.5) / nx * front, (np.arange(nz) + 0.5) / nz * height, indexing="ij")
+    with h5py.File(os.path.join(folder, f"frame_{k:05d}.h5"), "w") as h:
+        h.attrs["time"] = t
+        g = h.create_group("particles")
+        g["position"] = np.column_stack([X.ravel(), Z.ravel()]) + off
+        g["volume0"] = np.full(nx * nz, s * s)
+        g["F"] = np.tile(np.eye(2), (nx * nz, 1, 1))
+t_stop, top_stop = study.stopping(folder, off, dx, 2, False)
+import shutil; shutil.rmtree(folder)
+check("stop time", t_stop, 0.5, 1e-12)
+check("height at stop", top_stop, (nz - 0.5) / nz * 0.1 + 0.5 * dx / 2, 1e-12)
 check("wall offset cells 1", study.wall_offset({"domain": {"dx": 0.01}, "boundaries": {"cells": 1}}), 0.01, 1e-15)
 print("ok")
 PY
