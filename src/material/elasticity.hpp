@@ -15,10 +15,10 @@ template <int D>
 inline Mat<D> kirchhoff(const Elasticity& e, const Mat<D>& F) {
   if (e.model == Model::NeoHookean) {
     const double logJ = std::log(std::max(F.determinant(), kSigmaFloor));
-    return e.mu * (F * F.transpose() - Mat<D>::Identity()) + e.lambda * logJ * Mat<D>::Identity();
+    return e.mu * (symmetricProduct<D>(F, Vec<D>::Ones()) - Mat<D>::Identity()) + e.lambda * logJ * Mat<D>::Identity();
   }
   const Svd<D> s = svd(F);
-  return rotatedDiagonal<D>(s.U, principalKirchhoff<D>(e, s.sigma));
+  return symmetricProduct<D>(s.U, principalKirchhoff<D>(e, s.sigma));
 }
 
 template <int D>
@@ -109,7 +109,7 @@ template <int D>
 inline ElasticResponse<D> elasticResponse(const Elasticity& e, const Mat<D>& F, const Svd<D>& s, double rho0) {
   const Mat<D> tau = e.model == Model::NeoHookean  // exact zero at F = I, like kirchhoff()
                          ? kirchhoff<D>(e, F)
-                         : rotatedDiagonal<D>(s.U, principalKirchhoff<D>(e, s.sigma));
+                         : symmetricProduct<D>(s.U, principalKirchhoff<D>(e, s.sigma));
   return {tau, waveSpeedFromSigma<D>(e, s.sigma, rho0)};
 }
 

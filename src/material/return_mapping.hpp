@@ -243,7 +243,7 @@ inline PlasticUpdate<D> projectDeformation(const Elasticity& e, const DruckerPra
     out.h = pr.h;
     F = s.U * out.fhat.asDiagonal() * s.V.transpose();
   }
-  out.tau = rotatedDiagonal<D>(s.U, pr.tau);
+  out.tau = symmetricProduct<D>(s.U, pr.tau);
   return out;
 }
 

@@ -27,15 +27,15 @@ struct Svd {
   Mat<D> V;
 };
 
-// U diag(d) U^T, symmetric bit for bit (a Kirchhoff stress from its principal values): each entry
-// below the diagonal is computed once.
+// A diag(d) A^T, symmetric bit for bit (a Kirchhoff stress from its principal values and frame U,
+// or F F^T): each entry below the diagonal is computed once.
 template <int D>
-inline Mat<D> rotatedDiagonal(const Mat<D>& U, const Vec<D>& d) {
+inline Mat<D> symmetricProduct(const Mat<D>& A, const Vec<D>& d) {
   Mat<D> out;
   for (int j = 0; j < D; ++j)
     for (int i = j; i < D; ++i) {
       double sum = 0;
-      for (int k = 0; k < D; ++k) sum += U(i, k) * d(k) * U(j, k);
+      for (int k = 0; k < D; ++k) sum += A(i, k) * d(k) * A(j, k);
       out(i, j) = out(j, i) = sum;
     }
   return out;

@@ -4,6 +4,7 @@
 
 #include "core/error.hpp"
 #include "material/elasticity.hpp"
+#include "material/return_mapping.hpp"
 #include "material_random.hpp"
 
 using namespace caldera;
@@ -147,6 +148,27 @@ TEST(MaterialEnergy, WaveSpeedFromCurrentState) {
     EXPECT_NEAR(largestEigenvalue<2>(t2), eig2.eigenvalues()(1), 1e-12);
   }
 }
+
+// tau = U diag(tau_hat) U^T is symmetric bit for bit, as stored and as P2G reads it: elastic and
+// projected (stress of sand), every model, 2D and 3D.
+template <int D>
+void kirchhoffIsExactlySymmetric() {
+  std::mt19937_64 rng(40 + D);
+  const DruckerPrager cone{0.3, std::nullopt};
+  for (Model m : kAll)
+    for (int k = 0; k < 2000; ++k) {
+      const Elasticity e{m, 1.3e6, 0.7e6};
+      Mat<D> F = randomF<D>(rng, 0.6);
+      const Mat<D> tau = elasticResponse<D>(e, F, 1600).tau;
+      ASSERT_TRUE(tau == tau.transpose()) << modelName(m) << "\n" << tau;
+      if (!isHencky(m)) continue;
+      const Mat<D> projected = projectDeformation<D>(e, cone, F).tau;
+      ASSERT_TRUE(projected == projected.transpose()) << modelName(m) << "\n" << projected;
+    }
+}
+
+TEST(MaterialEnergy, KirchhoffStressIsExactlySymmetric2D) { kirchhoffIsExactlySymmetric<2>(); }
+TEST(MaterialEnergy, KirchhoffStressIsExactlySymmetric3D) { kirchhoffIsExactlySymmetric<3>(); }
 
 TEST(MaterialEnergy, ModelNames) {
   EXPECT_EQ(parseHenckyModel("unilateral_quartic"), Model::UnilateralQuartic);
