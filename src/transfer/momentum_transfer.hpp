@@ -173,8 +173,8 @@ void transferVelocityToParticles(const BlockGrid<D>& grid, Particles<D>& P, cons
   };
   if constexpr (Kernel::mls) {
     // C = D^-1 sum N_i v_i (x_i - x_p)^T: column a sums N_i v_i times the offset along axis a, so
-    // the sum over the nodes below axis a is taken once and multiplied by that axis's offset. The
-    // sum over all nodes is v_p: one load and one product per node.
+    // the sum over the nodes below axis a is taken once and multiplied by that axis's offset; the
+    // sum over all nodes, g[D-1], is v_p.
     assert(gradientNodes == nodes);
     const double invD = Kernel::inverseD / (grid.lattice().dx * grid.lattice().dx);
     const int NB = grid.nodesPerBlock();
