@@ -8,7 +8,7 @@ description: >
   E = 10 MPa, phi = 30 deg, the volume correction, flip_blend 0.95, sticky floor, a slip back wall
   of friction 0.5, dx = 5 mm, 2x2 particles per cell, quadratic kernel, CFL 0.5) at a = 4 and 8, and
   the a = 4 column with one candidate changed: the back wall sticky or frictionless, 3x3 particles
-  per cell, half the cell. Measured besides the deposit: the surface top when the front stopped
+  per cell (and 3x3 at the other aspect ratios), half the cell. Measured besides the deposit: the surface top when the front stopped
   and what it lost after (settling), and the packing (particles bunched below their volumes).
 analysis:
   L0: 0.1
@@ -40,3 +40,10 @@ sweeps:
   - {name: frictionless back wall, cases: [{boundaries.x_lower.friction: 0.0}]}
   - {name: 3x3 particles per cell, cases: [{ppc: 3}]}
   - {name: half the cell (dx 2.5 mm), cases: [{domain.dx: 0.0025}]}
+  # The candidate that raised the a = 4 deposit, across the rest of sand-aspect's table (a = 4 is the row above).
+  - name: 3x3 particles per cell, the other aspect ratios
+    cases:
+      - {ppc: 3, H0: 0.05, time.end: 0.8, domain.upper: [0.4, 0.1]}
+      - {ppc: 3, H0: 0.1, time.end: 1.0, domain.upper: [0.6, 0.15]}
+      - {ppc: 3, H0: 0.2, time.end: 1.2, domain.upper: [0.9, 0.25]}
+      - {ppc: 3, H0: 0.8, time.end: 1.6, domain.upper: [2.0, 0.85]}
